@@ -3,8 +3,9 @@
 Prints, side by side from one run (one core, after warm-up):
 
 * ``ndc_steps_per_s``: CPU-time rate (``time.process_time``, one thread, so a loaded machine does
-  not distort it) of the numba kernel (``ndclab.ndcsim.simulate``), full PLRQC loop (7th-order C,
-  four U1 paths, U3 NDC, Tustin, algebraic-loop solve) with the Dahl-friction mechanism;
+  not distort it; best of three runs of 1e6 steps, every run printed) of the numba kernel
+  (``ndclab.ndcsim.simulate``), full PLRQC loop (7th-order C, four U1 paths, U3 NDC, Tustin,
+  algebraic-loop solve) with the Dahl-friction mechanism;
 * ``ndc_ratio_vs_python_control``: the same loop as a python-control ``nlsys`` through
   ``input_output_response`` (``ndclab.ndcsim.reference_simulation``);
 * ``ndc_max_abs_diff_linear``: max |difference| of y and u between the two on a linear case
@@ -23,6 +24,7 @@ from ndclab import loopshape, ndc, ndcsim, voicecoil
 
 FS = 5000.0
 LIMITS = [0.014, 0.012, 0.005, 0.003]  # paper §6.7
+REPEATS = 3  # best of 3 runs of 1e6 steps (timeit's rule: the minimum is the least disturbed)
 
 
 def build_plrqc():
@@ -42,10 +44,12 @@ def main() -> None:
     n = 1_000_000
     d = 0.05 * rng.standard_normal(n)
     ndcsim.simulate(q, mech, d=d[:2000])  # warm-up (compilation)
-    t0 = time.process_time()
-    r = ndcsim.simulate(q, mech, d=d)
-    t_ndc = time.process_time() - t0
-    steps_ndc = n / t_ndc
+    times = []
+    for _ in range(REPEATS):
+        t0 = time.process_time()
+        r = ndcsim.simulate(q, mech, d=d)
+        times.append(time.process_time() - t0)
+    steps_ndc = n / min(times)
 
     n_ref = 1500
     t0 = time.process_time()
@@ -63,6 +67,7 @@ def main() -> None:
     print(f"# PLRQC m={q.m}, bank orders {[b.nstates for b in q.blocks()]}, "
           f"mechanism states {mech.initial_state().size}, fs={FS:g} Hz, "
           f"diverged={r.diverged}, rms u={np.std(r.u):.4g} V")
+    print(f"# numba runs (s per 1e6 steps): {', '.join(f'{t:.3f}' for t in times)}")
     print(f"# python-control: {steps_ref:.4g} steps/s; nonlinear-run max diff {nonlin_diff:.3g}; "
           f"linear-case max |u| {np.abs(r_lin.u).max():.3g} V")
     print(f"ndc_steps_per_s={steps_ndc:.6g}")

@@ -12,7 +12,7 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-__all__ = ["minimal_realization", "siso_ratio", "zpk_to_ss"]
+__all__ = ["minimal_realization", "siso_ratio", "sparse_realization", "zpk_to_ss"]
 
 
 def _siso(sys, name: str) -> ct.StateSpace:
@@ -249,3 +249,46 @@ def _hstack(blocks: Sequence[ct.StateSpace]) -> ct.StateSpace:
         i += b.nstates
     D = np.array([[float(b.D[0, 0]) for b in blocks]])
     return ct.ss(A, B, C, D)
+
+
+def sparse_realization(A: np.ndarray, B: np.ndarray, C: np.ndarray):
+    """Similar realisation with a sparse A: real modal (1x1/2x2 blocks) or real Schur.
+
+    A is first balanced by an exact power-of-two diagonal similarity (LAPACK ``gebal``): the
+    realisations built by interconnection (e.g. TNDC3 = (C - CAS) P / (1 + CAS P)) have states
+    of very different scales, and unbalanced their eigenvector matrix has cond ~1e9 although
+    the poles are distinct.  The modal form costs O(n) per sample instead of O(n^2); it is used
+    when the eigenvector matrix of the balanced A is well conditioned (cond < 1e6), otherwise
+    the orthogonal real Schur form of the balanced A.  Works for discrete or continuous A.
+
+    Parameters
+    ----------
+    A, B, C : numpy.ndarray
+        (n, n), (n,) and (n,) of a SISO realisation (input vector B, output vector C).
+
+    Returns
+    -------
+    A, B, C : numpy.ndarray
+        The similar realisation T^-1 A T, T^-1 B, C T (A C-contiguous).
+
+    Examples
+    --------
+    >>> A = np.array([[-1.0, 1e6], [0.0, -2.0]])  # distinct poles, badly scaled states
+    >>> Ar, Br, Cr = sparse_realization(A, np.array([0.0, 1.0]), np.array([1.0, 0.0]))
+    >>> float(np.abs(Ar - np.diag(np.diag(Ar))).max()), np.sort(np.diag(Ar)).tolist()
+    (0.0, [-2.0, -1.0])
+    >>> round(float(Cr @ np.linalg.solve(-Ar, Br)), 6)  # DC gain 1e6 / 2 kept
+    500000.0
+    """
+    if A.shape[0] == 0:
+        return A, B, C
+    Ab, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
+    Bb, Cb = B / scale, C * scale
+    lam, V = np.linalg.eig(Ab)
+    if np.linalg.cond(V) < 1e6:
+        Ar, T = sla.cdf2rdf(lam, V)
+        Ti = np.linalg.inv(T)
+        return np.ascontiguousarray(Ar), Ti @ Bb, Cb @ T
+    Tq, Z = sla.schur(Ab, output="real")
+    Tq[np.tril_indices_from(Tq, -2)] = 0.0
+    return np.ascontiguousarray(Tq), Z.T @ Bb, Cb @ Z

@@ -96,7 +96,7 @@ def mech_step_inplace(x, u, p, dt):
     return mech_step_buffered(x, u, p, dt, np.empty(int(p[IDX_NR])))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mech_step_buffered(x, u, p, dt, tmp):
     """:func:`mech_step_inplace` with a caller-owned scratch array ``tmp`` (length >= nr).
 

@@ -32,6 +32,7 @@ import scipy.signal as sps
 
 from ndclab import _mech_kernel as MK
 from ndclab import _ndc_kernel as K
+from ndclab._lti import sparse_realization
 from ndclab.ndc import _Architecture, _siso
 from ndclab.voicecoil import Mechanism
 
@@ -50,33 +51,63 @@ __all__ = [
 
 @dataclass(frozen=True, eq=False)
 class Bank:
-    """Discretised controller bank [C, N11, ..., N1m, TNDC3] as padded arrays.
+    """Discretised controller bank [C, N11, ..., N1m, TNDC3] as one flat state vector.
+
+    Each block is Tustin-discretised and brought to a sparse similar form
+    (:func:`ndclab._lti.sparse_realization`: real modal, else real Schur); the N states of all
+    blocks are stacked, block i owning states ``offsets[i]:offsets[i + 1]``.  The kernel's
+    update is x <- A x + B inp[blk], and the state part of the controller pre-output is
+    ``Cv @ x`` (v = D[0] e + Cv x).
 
     Attributes
     ----------
-    A, B, C, D : numpy.ndarray
-        Shapes (nb, nmax, nmax), (nb, nmax), (nb, nmax), (nb,).
-    n : numpy.ndarray
-        Order of each block, (nb,).
+    A : numpy.ndarray
+        Block-diagonal state matrix, (N, N).
+    band : numpy.ndarray
+        Sub-, main and super-diagonal of A, (N, 3); used when ``banded`` (every block modal).
+    banded : bool
+        True when A is tridiagonal (all blocks in real modal form).
     cols : numpy.ndarray
-        Column range [start, stop) of the nonzeros of each row of A, (nb, nmax, 2).
+        Column range [start, stop) of the nonzeros of each row of A, (N, 2).
+    B : numpy.ndarray
+        Input vector, (N,); state r is driven by block ``blk[r]``'s input.
+    Cv : numpy.ndarray
+        Output weights toward v, (N,): +C of C(s), -C of the NDC blocks.
+    D : numpy.ndarray
+        Direct feed-through of each block, (nb,).
+    n, offsets, blk : numpy.ndarray
+        Block orders (nb,), state offsets (nb + 1,), owning block of each state (N,).
     limits : numpy.ndarray
         [u11, ..., u1m, B3].
     breakpoints : numpy.ndarray
-        Sorted +-limits, the kinks of the algebraic-loop function.
+        Sorted +-limits, the kinks of the algebraic-loop function h(u) (u = h^-1(v)).
+    h_at_breakpoints : numpy.ndarray
+        h at the breakpoints (increasing when the loop is well posed).
+    outer_slope : float
+        Slope of h beyond every limit, 1 + D[-1].
     Ts : float
         Sample period, s.
     """
 
     A: np.ndarray
+    band: np.ndarray
+    banded: bool
+    cols: np.ndarray
     B: np.ndarray
-    C: np.ndarray
+    Cv: np.ndarray
     D: np.ndarray
     n: np.ndarray
-    cols: np.ndarray
+    offsets: np.ndarray
+    blk: np.ndarray
     limits: np.ndarray
     breakpoints: np.ndarray
+    h_at_breakpoints: np.ndarray
+    outer_slope: float
     Ts: float
+
+
+def _tustin_blocks(arch: _Architecture, Ts: float) -> list[ct.StateSpace]:
+    return [ct.c2d(b, Ts, "tustin") if b.nstates else b for b in arch.blocks()]
 
 
 def discretize_bank(arch: _Architecture, fs: float, gains: np.ndarray | None = None) -> Bank:
@@ -84,43 +115,41 @@ def discretize_bank(arch: _Architecture, fs: float, gains: np.ndarray | None = N
     if not np.isfinite(fs) or fs <= 0:
         raise ValueError(f"{fs=} must be positive")
     Ts = 1.0 / fs
-    blocks = [ct.c2d(b, Ts, "tustin") if b.nstates else b for b in arch.blocks()]
-    nb, nmax = len(blocks), max(1, max(b.nstates for b in blocks))
-    A, B = np.zeros((nb, nmax, nmax)), np.zeros((nb, nmax))
-    C, D = np.zeros((nb, nmax)), np.array([float(b.D[0, 0]) for b in blocks])
+    blocks = _tustin_blocks(arch, Ts)
     n = np.array([b.nstates for b in blocks], dtype=np.int64)
-    cols = np.zeros((nb, nmax, 2), dtype=np.int64)
+    offsets = np.concatenate([[0], np.cumsum(n)]).astype(np.int64)
+    N = int(offsets[-1])
+    A, B, Cv = np.zeros((N, N)), np.zeros(N), np.zeros(N)
+    D = np.array([float(b.D[0, 0]) for b in blocks])
+    blk = np.repeat(np.arange(len(blocks)), n).astype(np.int64)
     for i, b in enumerate(blocks):
-        Ai, Bi, Ci = _sparse_form(np.asarray(b.A), np.asarray(b.B)[:, 0], np.asarray(b.C)[0])
-        A[i, : n[i], : n[i]], B[i, : n[i]], C[i, : n[i]] = Ai, Bi, Ci
-        for r in range(n[i]):
-            nz = np.flatnonzero(Ai[r])
-            cols[i, r] = (nz[0], nz[-1] + 1) if nz.size else (0, 0)
+        Ai, Bi, Ci = sparse_realization(np.asarray(b.A), np.asarray(b.B)[:, 0],
+                                        np.asarray(b.C)[0])
+        sl = slice(offsets[i], offsets[i + 1])
+        A[sl, sl], B[sl], Cv[sl] = Ai, Bi, (Ci if i == 0 else -Ci)
+    cols = np.zeros((N, 2), dtype=np.int64)
+    for r in range(N):
+        nz = np.flatnonzero(A[r])
+        cols[r] = (nz[0], nz[-1] + 1) if nz.size else (0, 0)
+    rows, cc = np.nonzero(A)
+    banded = bool(rows.size == 0 or np.max(np.abs(rows - cc)) <= 1)
+    band = np.zeros((N, 3))
+    for r in range(N):
+        band[r] = [A[r, r - 1] if r else 0.0, A[r, r], A[r, r + 1] if r + 1 < N else 0.0]
     lims = arch.limits.astype(float)
     bp = np.sort(np.concatenate([-lims, lims]))
-    kg = np.ones(nb) if gains is None else np.asarray(gains, dtype=float)
+    kg = np.ones(len(blocks)) if gains is None else np.asarray(gains, dtype=float)
     _check_well_posed(D, lims, kg, bp)
-    return Bank(A, B, C, D, n, cols, lims, bp, Ts)
+    return Bank(A, band, banded, cols, B, Cv, D, n, offsets, blk, lims, bp,
+                _h(bp, D, lims, kg), 1.0 + float(D[-1]), Ts)
 
 
-def _sparse_form(A: np.ndarray, B: np.ndarray, C: np.ndarray):
-    """Similar realisation with a sparse A: real modal (1x1/2x2 blocks) or real Schur.
-
-    The modal form costs O(n) per sample instead of O(n^2); it is used when the eigenvector
-    matrix is well conditioned (cond < 1e6), otherwise the orthogonal real Schur form.
-    """
-    import scipy.linalg as sla
-
-    if A.shape[0] == 0:
-        return A, B, C
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < 1e6:
-        Ar, T = sla.cdf2rdf(lam, V)
-        Ti = np.linalg.inv(T)
-        return np.ascontiguousarray(Ar), Ti @ B, C @ T
-    Tq, Z = sla.schur(A, output="real")
-    Tq[np.tril_indices_from(Tq, -2)] = 0.0
-    return np.ascontiguousarray(Tq), Z.T @ B, C @ Z
+def _h(u: np.ndarray, D, lims, kg) -> np.ndarray:
+    """h(u) = u + sum_i D_i k_i sat_i(u) + D3 (u - k3 sat3(u)): the loop reads u = h^-1(v)."""
+    u = np.asarray(u, dtype=float)[:, None]
+    sat = np.clip(u, -lims, lims)
+    return (u[:, 0] + sat[:, :-1] @ (D[1:-1] * kg[1:-1])
+            + D[-1] * (u[:, 0] - kg[-1] * sat[:, -1]))
 
 
 def _check_well_posed(D, lims, kg, bp) -> None:
@@ -403,9 +432,9 @@ def simulate(arch: _Architecture, plant, *, duration_s: float = 8.0, fs: float =
     dist = _disturbance(n, d_rms, level, rng, d, fs)
     y, u = np.zeros(n), np.zeros(n)
     b = np.zeros((arch.m + 1, n))
-    x0 = np.zeros(bank.B.shape)
-    args = (bank.A, bank.B, bank.C, bank.D, bank.n, bank.cols, x0, bank.limits, kg,
-            bank.breakpoints)
+    args = (bank.A, bank.band, bank.banded, bank.cols, bank.B, bank.Cv, bank.D, bank.blk,
+            np.zeros(bank.B.size), bank.limits, kg, bank.breakpoints, bank.h_at_breakpoints,
+            bank.outer_slope)
     if isinstance(plant, Mechanism):
         p = plant.params_array(bank.Ts)
         k = K.run_mech(*args, p, plant.initial_state(), dist, blowup, y, u, b)
@@ -456,11 +485,15 @@ def reference_nlsys(arch: _Architecture, plant, fs: float = 5000.0,
     """The same sampled loop as a python-control discrete ``nlsys`` (slow; for checks).
 
     Input: the disturbance d; outputs: [y, u]; states: the Tustin controller blocks then the
-    plant (ZOH linear plant, or the mechanism stepped by its own kernel).
+    plant (ZOH linear plant, or the mechanism stepped by its own kernel).  The controller
+    blocks are python-control's own ``c2d(..., 'tustin')`` realisations, not the sparse
+    (modal/Schur) forms of :class:`Bank`, and the algebraic loop is solved by a bracketing
+    root finder, so the comparison with :func:`simulate` checks those too.
     """
     kg = _gains(arch, gains)
-    bank = discretize_bank(arch, fs, kg)
-    blocks = [(bank.A[i, :k, :k], bank.B[i, :k], bank.C[i, :k]) for i, k in enumerate(bank.n)]
+    bank = discretize_bank(arch, fs, kg)  # validates; its Ts, D and limits are reused
+    blocks = [(np.asarray(b.A), np.asarray(b.B)[:, 0], np.asarray(b.C)[0])
+              for b in _tustin_blocks(arch, bank.Ts)]
     idx = np.cumsum([0] + [int(k) for k in bank.n])
     nc = int(idx[-1])
     if isinstance(plant, Mechanism):

@@ -217,3 +217,83 @@ def test_spectral_feedback_db_matches_one_plus_loop_gain():
     quiet = ndcsim.simulate(ndc.LinearLoop(4.0), Pl, duration_s=1.0, d_rms=0.0)
     with pytest.raises(ValueError, match="nonzero disturbance"):
         ndcsim.spectral_feedback_db(quiet, Pl)
+
+
+# ----------------------------------------------------------------------------- bank forms
+def _surrogate_plrqc():
+    from ndclab import loopshape, voicecoil
+
+    P = voicecoil.surrogate_plant()
+    C = loopshape.nyquist_stable_controller(P)
+    CAS = ndc.surrogate_cas(P)
+    models = [g * P for g in (0.8, 0.6, 0.45)]
+    return ndc.design_plrqc(P, C, models, LIMS4, quiescent=CAS, u3=ndc.design_u3ndc(P, C, CAS))
+
+
+def test_sparse_realization_balances_interconnected_tndc3():
+    """TNDC3 = (C - CAS) P / (1 + CAS P) of the surrogate has badly scaled states: unbalanced,
+    its eigenvector matrix has cond > 1e6 (the old Schur fallback); balanced, the real modal
+    form is used, and it has the same frequency response.  Tolerance: TNDC3 enters the loop
+    only through 1 + TNDC3 and the sum at u, so the error is measured against 1 + |TNDC3|;
+    1e-6 is the size of c2d's own error here (7e-7 against the exact bilinear substitution
+    into the continuous formula, at 9 Hz); measured 3e-8."""
+    from ndclab._lti import sparse_realization
+
+    T3 = ct.c2d(_surrogate_plrqc().u3.TNDC3, 1 / FS, "tustin")
+    A, B, C = np.asarray(T3.A), np.asarray(T3.B)[:, 0], np.asarray(T3.C)[0]
+    assert np.linalg.cond(np.linalg.eig(A)[1]) > 1e6
+    Ar, Br, Cr = sparse_realization(A, B, C)
+    rows, cols = np.nonzero(Ar)
+    assert np.max(np.abs(rows - cols)) <= 1  # 1x1 / 2x2 blocks
+    z = np.exp(2j * np.pi * np.array([0.5, 5, 16, 40, 200, 850]) / FS)
+    I = np.eye(A.shape[0])
+    g0 = np.array([C @ np.linalg.solve(zi * I - A, B) for zi in z])
+    g1 = np.array([Cr @ np.linalg.solve(zi * I - Ar, Br) for zi in z])
+    assert np.all(np.abs(g1 - g0) <= 1e-6 * (1 + np.abs(g0)))
+
+
+def test_fast_modal_bank_matches_reference_on_surrogate():
+    """Surrogate PLRQC (TNDC3 28 states): every block modal, the tridiagonal kernel path; it
+    equals python-control's loop built from plain Tustin realisations (bench: 1e-9)."""
+    from ndclab import voicecoil
+
+    q = _surrogate_plrqc()
+    bank = ndcsim.discretize_bank(q, FS)
+    assert bank.banded and bank.n.tolist() == [7, 0, 0, 0, 4, 28]
+    lin = voicecoil.Mechanism(friction_n=0.0)
+    d = 0.002 * np.random.default_rng(1).standard_normal(800)
+    r = ndcsim.simulate(q, lin, d=d)
+    y, u = ndcsim.reference_simulation(q, lin, d, FS)
+    assert np.abs(r.u).max() < min(LIMS4)  # linear case
+    np.testing.assert_allclose(r.y, y, rtol=0, atol=1e-9 * np.abs(y).max())
+    np.testing.assert_allclose(r.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+
+
+def test_schur_fallback_bank_matches_reference():
+    """A triple pole (defective A, no modal form) takes the general sparse (Schur) path."""
+    Cd = ct.ss(3.0 / (s / _hz(30) + 1) ** 3)
+    lin = ndc.LinearLoop(Cd, limits_u1=(0.005,), B3=0.05)
+    bank = ndcsim.discretize_bank(lin, FS)
+    assert not bank.banded
+    P = ct.ss(200 / (s + 20))
+    d = 0.5 * np.random.default_rng(2).standard_normal(1500)
+    r = ndcsim.simulate(lin, P, d=d)
+    assert np.abs(r.u).max() > 0.05  # B3 reached
+    y, u = ndcsim.reference_simulation(lin, P, d, FS)
+    np.testing.assert_allclose(r.y, y, rtol=0, atol=1e-9 * np.abs(y).max())
+    np.testing.assert_allclose(r.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
+
+
+def test_algebraic_loop_solve_inverts_h(ndc_loop):
+    """solve_u(v) is the exact inverse of the increasing piecewise-linear h, on every segment
+    and beyond the outer breakpoints."""
+    from ndclab import _ndc_kernel as K
+
+    k = np.array([1.0, 0.9, 0.7, 1.0, 0.5, 0.8])
+    bank = ndcsim.discretize_bank(ndc_loop["q"], FS, k)
+    assert np.all(np.diff(bank.h_at_breakpoints) > 0)
+    u = np.linspace(-0.05, 0.05, 2001)
+    v = ndcsim._h(u, bank.D, bank.limits, k)
+    got = np.array([K.solve_u(vi, bank.breakpoints, bank.h_at_breakpoints, bank.outer_slope)
+                    for vi in v])
+    np.testing.assert_allclose(got, u, rtol=0, atol=1e-14)
