@@ -54,7 +54,7 @@ class Bank:
     """Discretised controller bank [C, N11, ..., N1m, TNDC3] as one flat state vector.
 
     Each block is Tustin-discretised and brought to a sparse similar form
-    (:func:`ndclab._lti.sparse_realization`: real modal, else real Schur); the N states of all
+    (``ndclab._lti.sparse_realization``: real modal, else real Schur); the N states of all
     blocks are stacked, block i owning states ``offsets[i]:offsets[i + 1]``.  The kernel's
     update is x <- A x + B inp[blk], and the state part of the controller pre-output is
     ``Cv @ x`` (v = D[0] e + Cv x).
