@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import control
 import numpy as np
@@ -115,6 +115,22 @@ class PlantParams:
         """``[J1, J2, J3]`` (kg·m², zeros for absent disks)."""
         return np.array([self.J1, self.J2, self.J3])
 
+    def with_weights(self, disk: int, n: int, radius_m: float) -> PlantParams:
+        """These parameters with `n` more brass weights on `disk` at `radius_m` (§6.1i step 5).
+
+        Examples
+        --------
+        >>> p = manual_plant(3).with_weights(1, 4, 0.09)
+        >>> round(p.J1 - manual_plant(3).J1, 6)  # brass_weight_inertia(4, 0.09)
+        0.016825
+        """
+        if isinstance(disk, bool) or not isinstance(disk, int | np.integer):
+            raise TypeError(f"disk={disk!r} must be an int")
+        if not 1 <= disk <= self.n_disks:
+            raise ValueError(f"disk={disk!r} must be 1..{self.n_disks} for config={self.config}")
+        key = f"J{int(disk)}"
+        return replace(self, **{key: getattr(self, key) + brass_weight_inertia(n, radius_m)})
+
 
 def brass_weight_inertia(n: int, radius_m: float) -> float:
     """Inertia (kg·m²) of `n` brass weights with centres at `radius_m` from the shaft axis.
@@ -130,6 +146,8 @@ def brass_weight_inertia(n: int, radius_m: float) -> float:
         raise TypeError(f"n={n!r} must be an int")
     if n < 0:
         raise ValueError(f"{n=} must be non-negative")
+    if isinstance(radius_m, bool) or not isinstance(radius_m, int | float | np.floating):
+        raise TypeError(f"radius_m={radius_m!r} must be a real number")
     if not (math.isfinite(radius_m) and radius_m >= 0):
         raise ValueError(f"{radius_m=} must be finite and non-negative")
     m, r = WEIGHT_MASS_KG, WEIGHT_RADIUS_M

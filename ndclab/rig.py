@@ -262,6 +262,10 @@ class Rig:
         ``"nominal"``, ``"half"`` or ``"double"`` payload (§6.9i).
     unit : int or None
         None: the manual's apparatus; an int seeds an individual apparatus.
+    weights : tuple of (disk, n, radius_m)
+        Extra brass weights mounted on single disks, e.g. ``((1, 4, 0.09),)`` for the
+        §6.1i free-oscillation test of the loaded lower disk (their inertia is exact; it is
+        added after the unit draw).
     Ts : float
         Servo period (s); default 0.884 ms.
     servo_multiple : int
@@ -287,6 +291,7 @@ class Rig:
     config: int = 2
     inertia: str = "nominal"
     unit: int | None = None
+    weights: tuple[tuple[int, int, float], ...] = ()
     Ts: float = 0.000884
     servo_multiple: int = 1
     imperfections: Imperfections = field(default_factory=Imperfections)
@@ -308,8 +313,10 @@ class Rig:
             raise TypeError(f"imperfections={self.imperfections!r} must be Imperfections")
         if not isinstance(self.limits, SafetyLimits):
             raise TypeError(f"limits={self.limits!r} must be SafetyLimits")
+        object.__setattr__(self, "weights", _check_weights(self.weights))
         nominal = manual_plant(self.config, self.inertia)
         params, fc = _draw_unit(nominal, np.array(self.imperfections.coulomb_nm), self.unit)
+        params = _mount(params, self.weights)
         fc[params.n_disks:] = 0.0
         object.__setattr__(self, "params", params)
         object.__setattr__(self, "coulomb_nm", tuple(float(f) for f in fc))
@@ -328,7 +335,7 @@ class Rig:
         if isinstance(controller, Callback):
             return True
         args = (controller, self.config, self.inertia, self.Ts_control,
-                self.imperfections.computation_delay)
+                self.imperfections.computation_delay, self.weights)
         try:
             rho = _nominal_radius(*args)
         except TypeError:  # unhashable controller: no cache
@@ -423,11 +430,29 @@ def _compile(controller: object, Ts: float, n_disks: int) -> CompiledController:
 
 @functools.lru_cache(maxsize=256)
 def _nominal_radius(controller: object, config: int, inertia: str, Ts: float,
-                    delay: bool) -> float:
+                    delay: bool, weights: tuple = ()) -> float:
     cc = _compile(controller, Ts, config)
     if cc.open_loop:
         return 0.0
-    return _closed_loop_radius(manual_plant(config, inertia), cc, Ts, delay)
+    return _closed_loop_radius(_mount(manual_plant(config, inertia), weights), cc, Ts, delay)
+
+
+def _check_weights(weights) -> tuple[tuple[int, int, float], ...]:
+    """Validate ``Rig.weights`` as a tuple of (disk, n, radius_m) triples."""
+    try:
+        items = tuple(tuple(w) for w in weights)
+    except TypeError:
+        raise TypeError(f"weights={weights!r} must be a sequence of (disk, n, radius_m)") from None
+    for w in items:
+        if len(w) != 3:
+            raise ValueError(f"weights entry {w!r} must be (disk, n, radius_m)")
+    return items
+
+
+def _mount(params: PlantParams, weights: tuple) -> PlantParams:
+    for disk, n, radius in weights:
+        params = params.with_weights(disk, n, radius)
+    return params
 
 
 def _closed_loop_radius(params: PlantParams, cc: CompiledController, Ts: float,

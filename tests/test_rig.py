@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ndclab.controllers import PID, Callback, OpenLoop, StateFeedback
-from ndclab.ecp205 import KC, KE, manual_plant
+from ndclab.ecp205 import KC, KE, brass_weight_inertia, manual_plant
 from ndclab.rig import (
     DISTURBANCE_NM_PER_V,
     Disturbance,
@@ -75,6 +75,42 @@ def test_free_oscillation_frequency_and_decay():
     peaks = np.flatnonzero((y[1:-1] > y[:-2]) & (y[1:-1] >= y[2:])) + 1
     rate = -np.polyfit(run.t[peaks], np.log(y[peaks]), 1)[0]
     np.testing.assert_allclose(rate, p.c2 / (2 * p.J2), rtol=2e-3)
+
+
+def test_weights_on_one_disk_lower_its_free_frequency():
+    """Rig(weights=...) adds brass_weight_inertia to one disk only, after the unit draw; the
+    clamped-neighbour free oscillation then scales as sqrt(J / (J + J_w)) (same k1)."""
+    Jw = brass_weight_inertia(4, 0.09)
+    bare = Rig(config=2, imperfections=IDEAL, unit=3)
+    loaded = Rig(config=2, imperfections=IDEAL, unit=3, weights=((2, 4, 0.09),))
+    assert loaded.params == replace(bare.params, J2=bare.params.J2 + Jw)
+    assert loaded.params == bare.params.with_weights(2, 4, 0.09)
+
+    def wd(r):
+        run = r.run(OpenLoop(), dwell(4.0), initial_counts=(0.0, 500.0), clamp=(1,))
+        y = run.encoders[1]
+        up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+        return 2 * np.pi / np.mean(np.diff(run.t[up]))
+
+    p, q = bare.params, loaded.params
+    expected = [np.sqrt(x.k1 / x.J2 - (x.c2 / (2 * x.J2)) ** 2) for x in (p, q)]
+    np.testing.assert_allclose([wd(bare), wd(loaded)], expected, rtol=2e-3)  # 1-sample jitter
+    assert wd(loaded) < 0.7 * wd(bare)
+
+
+def test_weights_bad_input():
+    with pytest.raises(ValueError, match="disk=3 must be 1..2"):
+        Rig(config=2, weights=((3, 4, 0.09),))
+    with pytest.raises(ValueError, match=r"weights entry \(1, 4\)"):
+        Rig(config=2, weights=((1, 4),))
+    with pytest.raises(TypeError, match="weights=5"):
+        Rig(config=2, weights=5)
+    with pytest.raises(ValueError, match="n=-1"):
+        Rig(config=2, weights=((1, -1, 0.09),))
+    with pytest.raises(TypeError, match="radius_m='x'"):
+        Rig(config=2, weights=((1, 2, "x"),))
+    with pytest.raises(TypeError, match="disk=1.0"):
+        manual_plant(2).with_weights(1.0, 2, 0.05)
 
 
 def test_energy_decays_with_no_input():
