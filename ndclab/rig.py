@@ -35,7 +35,8 @@ DISTURBANCE_NM_PER_V = 0.70
 
 #: Spread of an individual apparatus (``Rig(unit=seed)``): half-widths of uniform draws for
 #: khw (§6.1i: "may vary significantly from system-to-system"), viscous and Coulomb friction,
-#: and standard deviations (relative) of normal draws for inertias and springs.
+#: and standard deviations (relative) of normal draws for the disks' own inertias (not the
+#: brass weights) and the two shafts; drawn once per unit, shared by Plants #1-#3.
 UNIT_TOLERANCES = {"khw": 0.15, "c": 0.30, "coulomb": 0.30, "J": 0.02, "k": 0.03}
 
 
@@ -186,7 +187,20 @@ class Disturbance:
             raise TypeError(f"trajectory={self.trajectory!r} must be a Trajectory or None")
 
 
+#: Physical parts of one apparatus used by each configuration (Fig. 6.1-2i): disk index 0 =
+#: lower (driven) disk, 1 = middle, 2 = upper.  Plant #2 is the lower and upper disk, coupled
+#: by both shafts in series (middle disk removed).
+_DISK_PARTS = {1: (0,), 2: (0, 2), 3: (0, 1, 2)}
+
+
 def _draw_unit(params: PlantParams, coulomb: np.ndarray, unit: int | None):
+    """One individual apparatus: draw its physical parts once, map them to `params.config`.
+
+    The spread acts on the parts, so every configuration of one unit is the same hardware:
+    an inertia spread only on the disk itself (the unloaded Plant #3 disk inertias), not on
+    the brass weights; Plant #2's spring is the two drawn shafts in series; the damping and
+    Coulomb friction follow the disk's bearing.
+    """
     if unit is None:
         return params, coulomb
     rng = np.random.default_rng(unit)
@@ -197,14 +211,23 @@ def _draw_unit(params: PlantParams, coulomb: np.ndarray, unit: int | None):
     f_c = 1.0 + tol["c"] * rng.uniform(-1.0, 1.0, 3)
     f_k = 1.0 + tol["k"] * np.clip(rng.standard_normal(2), -3, 3)
     f_fc = 1.0 + tol["coulomb"] * rng.uniform(-1.0, 1.0, 3)
-    new = replace(
-        params,
-        khw=params.khw * f_khw,
-        J1=params.J1 * f_J[0], J2=params.J2 * f_J[1], J3=params.J3 * f_J[2],
-        c1=params.c1 * f_c[0], c2=params.c2 * f_c[1], c3=params.c3 * f_c[2],
-        k1=params.k1 * f_k[0], k2=params.k2 * f_k[1],
-    )
-    fc = coulomb * f_fc
+    bare = manual_plant(3)  # unloaded disks and the two shafts
+    parts = _DISK_PARTS[n]
+    J = params.inertias.copy()
+    c = np.array([params.c1, params.c2, params.c3])
+    fc = np.array(coulomb, dtype=float)
+    for i, part in enumerate(parts):
+        J[i] += (f_J[part] - 1.0) * bare.inertias[part]
+        c[i] *= f_c[part]
+        fc[i] *= f_fc[part]
+    k1, k2 = params.k1 * f_k[0], params.k2 * f_k[1]
+    if n == 2:  # the lower and upper shafts in series
+        def series(a, b):
+            return a * b / (a + b)
+
+        k1 = params.k1 * series(bare.k1 * f_k[0], bare.k2 * f_k[1]) / series(bare.k1, bare.k2)
+    new = replace(params, khw=params.khw * f_khw, J1=J[0], J2=J[1], J3=J[2],
+                  c1=c[0], c2=c[1], c3=c[2], k1=k1, k2=k2)
     fc[n:] = 0.0
     return new, fc
 

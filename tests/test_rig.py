@@ -243,6 +243,28 @@ def test_units_are_reproducible_and_spread():
     assert Rig().params == manual_plant(2)
 
 
+def test_unit_is_one_apparatus_in_every_configuration():
+    """A unit's spread is drawn on its parts: the lower disk's inertia offset is the same in
+    Plants #1, #2 and #3 (the brass weights are exact), Plant #2's upper disk is Plant #3's
+    disk 3, its spring the two drawn shafts in series, and the bearings follow the disks."""
+    for u in (3, 7, 11):
+        p1, p2, p3 = (Rig(config=c, unit=u) for c in (1, 2, 3))
+        n1, n2, n3 = (manual_plant(c) for c in (1, 2, 3))
+        dJ_lower = p3.params.J1 - n3.J1
+        np.testing.assert_allclose([p1.params.J1 - n1.J1, p2.params.J1 - n2.J1],
+                                   [dJ_lower] * 2, rtol=1e-12)
+        np.testing.assert_allclose(p2.params.J2 - n2.J2, p3.params.J3 - n3.J3, rtol=1e-12)
+        ser = p3.params.k1 * p3.params.k2 / (p3.params.k1 + p3.params.k2)
+        ser_nominal = n3.k1 * n3.k2 / (n3.k1 + n3.k2)
+        np.testing.assert_allclose(p2.params.k1 / n2.k1, ser / ser_nominal, rtol=1e-12)
+        np.testing.assert_allclose(p2.params.c2 / n2.c2, p3.params.c3 / n3.c3, rtol=1e-12)
+        assert p2.coulomb_nm[1] == p3.coulomb_nm[2] and p1.coulomb_nm[0] == p3.coulomb_nm[0]
+        # the identified J_d1 + J_w / 2 of a unit matches its Plant #1 up to the manual's own
+        # 0.9 % (J = 0.0109 for Plant #1 vs J_d1 + J_w / 2 = 0.0108)
+        Jw = brass_weight_inertia(4, 0.09)
+        np.testing.assert_allclose(p3.params.J1 + Jw / 2, p1.params.J1, rtol=0.01)
+
+
 def test_run_metadata():
     rig = Rig(config=2, servo_multiple=2)
     run = rig.run(_sf(), step(100, dwell_s=0.05), sample_every=4)
