@@ -20,6 +20,7 @@ from ndclab import (
     repro,
     rig,
     run,
+    sampling,
     trajectory,
     units,
     voicecoil,
@@ -42,12 +43,10 @@ from ndclab.analysis import (
     disturbance_closed_loop,
     inertia_sensitivity,
     loop_margins,
-    sampling_phase_lag_deg,
     sine_fit,
     state_feedback_closed_loop,
     state_feedback_open_loop,
     static_stiffness,
-    ts_max,
 )
 from ndclab.charloci import characteristic_loci, count_encirclements, generalized_nyquist
 from ndclab.controllers import PID, Callback, GeneralForm, OpenLoop, StateFeedback
@@ -101,6 +100,7 @@ from ndclab.plots import plot_bode, plot_poles_hz, plot_sweep, plot_time, plot_t
 from ndclab.repro import ReproTable
 from ndclab.rig import Disturbance, Imperfections, Rig, SafetyLimits, UnstableDesignWarning
 from ndclab.run import Abort, Run, read_ecp_export
+from ndclab.sampling import sampling_phase_lag_deg, ts_max
 from ndclab.stabplots import (
     plot_characteristic_loci,
     plot_circle,
@@ -229,6 +229,7 @@ __all__ = [
     "Run",
     "run",
     "SafetyLimits",
+    "sampling",
     "sampling_phase_lag_deg",
     "saturation_df",
     "sector_from_saturation",

@@ -10,9 +10,8 @@ import control
 import numpy as np
 import scipy.linalg
 
-from ndclab.controllers import CompiledController
 from ndclab.design import ControlLaw
-from ndclab.ecp205 import KAKTKP, KC, KE, KS, PlantParams, plant_matrices
+from ndclab.ecp205 import KE, PlantParams, plant_matrices
 
 __all__ = [
     "Margins",
@@ -25,15 +24,10 @@ __all__ = [
     "closed_loop_poles",
     "InertiaSensitivity",
     "inertia_sensitivity",
-    "sampling_phase_lag_deg",
-    "ts_max",
-    "control_torque_quantization_step",
     "root_locus_data",
-    "sampled_loop_radius",
     "sustained_oscillation",
     "state_feedback_open_loop",
     "state_feedback_closed_loop",
-    "sampled_open_loop",
     "SineFit",
     "sine_fit",
     "disturbance_closed_loop",
@@ -361,57 +355,6 @@ def inertia_sensitivity(params: PlantParams, law: object, which: str = "J2",
     return InertiaSensitivity(omega=w, which=which, S=dT / (2 * h) / T0)
 
 
-def sampling_phase_lag_deg(f_hz: object, Ts: float, compute_delay: bool = False) -> np.ndarray:
-    """Phase lag (deg) of sampling at frequency `f_hz`: ZOH ``w Ts / 2``, plus ``w Ts`` for a
-    one-sample computation delay when `compute_delay`.
-
-    Examples
-    --------
-    >>> float(np.round(sampling_phase_lag_deg(10.0, 0.01), 3))  # 360 f Ts / 2
-    18.0
-    """
-    if not (isinstance(Ts, int | float) and math.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"{Ts=} must be positive")
-    f = np.asarray(f_hz, float)
-    if not np.all(np.isfinite(f) & (f >= 0)):
-        raise ValueError(f"{f_hz=} must be non-negative frequencies (Hz)")
-    samples = 1.5 if compute_delay else 0.5
-    return np.degrees(2 * np.pi * f * Ts * samples)
-
-
-def ts_max(pm_deg: float, wc_rad_s: float) -> float:
-    """Sampling period (s) whose pure-delay lag ``w Ts`` uses up the phase margin (Eq. 6.8-1i).
-
-    Examples
-    --------
-    >>> round(ts_max(76.0, 26.0) * 1e3)  # §6.8i: 51 ms for the 2 Hz PD system
-    51
-    """
-    if not (math.isfinite(pm_deg) and pm_deg > 0):
-        raise ValueError(f"{pm_deg=} must be positive")
-    if not (math.isfinite(wc_rad_s) and wc_rad_s > 0):
-        raise ValueError(f"{wc_rad_s=} must be positive")
-    return math.radians(pm_deg) / wc_rad_s
-
-
-def control_torque_quantization_step(kd: float, Ts: float, counts: int = 1) -> float:
-    """Torque step (N·m) from `counts` encoder counts through the derivative ``kd/Ts`` (§6.8i).
-
-    ``kd/Ts`` effort per count, times ``ks`` DAC counts per effort unit, times ``kc kaktkp``
-    N·m per DAC count.
-
-    Examples
-    --------
-    >>> round(control_torque_quantization_step(0.016, 0.000884), 3)
-    0.124
-    """
-    if not (math.isfinite(kd) and kd >= 0):
-        raise ValueError(f"{kd=} must be non-negative")
-    if not (math.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"{Ts=} must be positive")
-    return float(counts) * kd / Ts * KS * KC * KAKTKP
-
-
 def root_locus_data(L: control.LTI, gains: object = None) -> control.PoleZeroData:
     """Closed-loop poles of ``1 + k L`` over `gains`: ``control.root_locus_map``.
 
@@ -424,51 +367,6 @@ def root_locus_data(L: control.LTI, gains: object = None) -> control.PoleZeroDat
     if not isinstance(L, control.LTI):
         raise TypeError(f"L={L!r} must be a python-control LTI system")
     return control.root_locus_map(L, gains=None if gains is None else np.asarray(gains, float))
-
-
-def sampled_loop_radius(params: PlantParams, controller: object, Ts: float,
-                        delay: bool = False, amp_lag_s: float = 0.0) -> float:
-    """Spectral radius of the sampled loop: ZOH plant at `Ts` with a rig controller (§6.8i).
-
-    `controller` is anything with ``compile(Ts, n_disks)`` (PID, GeneralForm, StateFeedback,
-    `ControlLaw`); `delay` adds one sample of computation delay; `amp_lag_s` puts the rig's
-    first-order amplifier lag between the DAC and the torque. Stable when < 1.
-
-    Examples
-    --------
-    >>> from ndclab.controllers import PID
-    >>> from ndclab.ecp205 import manual_plant
-    >>> pd = PID(kp=0.0989, kd=0.0157)  # 2 Hz, zeta = 1 on Plant #1
-    >>> [sampled_loop_radius(manual_plant(1), pd, Ts) < 1 for Ts in (0.03, 0.09)]
-    [True, False]
-    """
-    if not isinstance(params, PlantParams):
-        raise TypeError(f"params={params!r} must be a PlantParams")
-    if not (isinstance(Ts, int | float) and math.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"{Ts=} must be positive")
-    if not (isinstance(amp_lag_s, int | float) and math.isfinite(amp_lag_s) and amp_lag_s >= 0):
-        raise ValueError(f"{amp_lag_s=} must be non-negative")
-    n = params.n_disks
-    cc = _drop_unobservable(controller.compile(Ts, n))
-    A, Bu, _ = plant_matrices(params)
-    Bu = Bu.reshape(-1, 1)
-    if amp_lag_s > 0:  # effort -> lag state -> torque, as in the rig
-        A = np.block([[A, Bu], [np.zeros((1, A.shape[0])), -np.ones((1, 1)) / amp_lag_s]])
-        Bu = np.vstack([np.zeros((A.shape[0] - 1, 1)), np.ones((1, 1)) / amp_lag_s])
-    nx = A.shape[0]
-    M = scipy.linalg.expm(np.block([[A, Bu], [np.zeros((1, nx + 1))]]) * Ts)
-    Ad, Bd = M[:nx, :nx], M[:nx, nx]
-    Cy = np.zeros((n, nx))
-    Cy[np.arange(n), 2 * np.arange(n)] = 1.0
-    Dy, By, nc = cc.Dc[1 : 1 + n], cc.Bc[:, 1 : 1 + n], cc.Ac.shape[0]
-    if not delay:
-        Acl = np.block([[Ad + np.outer(Bd, Dy @ Cy), np.outer(Bd, cc.Cc)], [By @ Cy, cc.Ac]])
-    else:
-        Acl = np.zeros((nx + nc + 1, nx + nc + 1))
-        Acl[:nx, :nx], Acl[:nx, -1] = Ad, Bd
-        Acl[nx : nx + nc, :nx], Acl[nx : nx + nc, nx : nx + nc] = By @ Cy, cc.Ac
-        Acl[-1, :nx], Acl[-1, nx : nx + nc] = Dy @ Cy, cc.Cc
-    return float(np.max(np.abs(np.linalg.eigvals(Acl))))
 
 
 def sustained_oscillation(t, y, *, early_s: tuple[float, float] = (2.0, 3.0),
@@ -498,21 +396,6 @@ def sustained_oscillation(t, y, *, early_s: tuple[float, float] = (2.0, 3.0),
         raise ValueError(f"{early_s=} must lie before the last {last_s=} s of the record")
     early, late = np.ptp(yy[first]), np.ptp(yy[last])
     return bool(late > keep_ratio * early and late > min_pp)
-
-
-def _drop_unobservable(cc: CompiledController) -> CompiledController:
-    """Remove controller states with no path to the output (e.g. a PID's unused integrator)."""
-    keep = np.ones(cc.Ac.shape[0], dtype=bool)
-    changed = True
-    while changed:
-        changed = False
-        for j in np.flatnonzero(keep):
-            others = keep.copy()
-            others[j] = False
-            if cc.Cc[j] == 0.0 and not np.any(cc.Ac[others, j] != 0.0):
-                keep[j], changed = False, True
-    return CompiledController(cc.Ac[np.ix_(keep, keep)], cc.Bc[keep], cc.Cc[keep], cc.Dc,
-                              cc.y_states[keep], cc.open_loop)
 
 
 def _check_gains(params: PlantParams, K: object) -> np.ndarray:
@@ -567,52 +450,6 @@ def state_feedback_closed_loop(params: PlantParams, K: object,
     C[np.arange(n), 2 * np.arange(n)] = 1.0
     return control.ss(A - np.outer(Bu, K), g * Bu.reshape(-1, 1), C, np.zeros((n, 1)),
                       inputs=["r"], outputs=[f"theta{i + 1}" for i in range(n)])
-
-
-def sampled_open_loop(params: PlantParams, controller: object, Ts: float,
-                      amp_lag_s: float = 0.0) -> control.StateSpace:
-    """Discrete loop gain ``L(z) = -C_y(z) P(z)`` of a rig controller, broken at the DAC.
-
-    ``P`` is the ZOH plant at `Ts` (with a first-order amplifier lag `amp_lag_s` like
-    `ndclab.rig.Imperfections`), ``C_y`` the compiled controller from the encoders to the
-    effort (for `StateFeedback`, rates are backward differences). ``1 + L(z)`` is the sampled
-    loop's characteristic function, so its margins include the sampling and lag losses.
-
-    Examples
-    --------
-    >>> from ndclab.controllers import StateFeedback
-    >>> from ndclab.ecp205 import manual_plant
-    >>> sf = StateFeedback(K=[0.717, 0.0294, 0.283, 0.0847])
-    >>> L = sampled_open_loop(manual_plant(2), sf, 0.000884)
-    >>> w = 2 * np.pi * np.logspace(-1, 2, 2000)
-    >>> round(loop_margins(control.frd(L, w)).pm_deg)  # 60 deg without sampling
-    58
-    """
-    if not isinstance(params, PlantParams):
-        raise TypeError(f"params={params!r} must be a PlantParams")
-    if not (isinstance(Ts, int | float) and math.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"{Ts=} must be positive")
-    if not (isinstance(amp_lag_s, int | float) and math.isfinite(amp_lag_s) and amp_lag_s >= 0):
-        raise ValueError(f"{amp_lag_s=} must be non-negative")
-    n = params.n_disks
-    cc = _drop_unobservable(controller.compile(Ts, n))
-    A, Bu, _ = plant_matrices(params)
-    nx = A.shape[0]
-    C = np.zeros((n, nx))
-    C[np.arange(n), 2 * np.arange(n)] = 1.0
-    B = Bu.reshape(-1, 1)
-    if amp_lag_s > 0:  # effort -> lag state -> the drive torque
-        A = np.block([[A, B], [np.zeros((1, nx)), -np.ones((1, 1)) / amp_lag_s]])
-        B = np.vstack([np.zeros((nx, 1)), np.ones((1, 1)) / amp_lag_s])
-        C = np.hstack([C, np.zeros((n, 1))])
-    P = control.c2d(control.ss(A, B, C, np.zeros((n, 1))), Ts, method="zoh")
-    nc = cc.Ac.shape[0]
-    Dy = -cc.Dc[1 : 1 + n].reshape(1, n)
-    if nc:
-        Cy = control.ss(cc.Ac, cc.Bc[:, 1 : 1 + n], -cc.Cc.reshape(1, nc), Dy, Ts)
-    else:
-        Cy = control.ss([], [], [], Dy, Ts)
-    return control.series(P, Cy)
 
 
 @dataclass(frozen=True)

@@ -10,11 +10,11 @@ from dataclasses import dataclass, field, replace
 
 import control
 import numpy as np
-import scipy.linalg
 
 from ndclab import _kernels
+from ndclab._zoh import loop_radius, zoh_plant
 from ndclab.controllers import Callback, CompiledController
-from ndclab.ecp205 import KE, PlantParams, manual_plant, plant_matrices, plant_ss
+from ndclab.ecp205 import KE, PlantParams, manual_plant, plant_ss
 from ndclab.run import Abort, Run
 from ndclab.trajectory import Trajectory
 
@@ -232,47 +232,6 @@ def _draw_unit(params: PlantParams, coulomb: np.ndarray, unit: int | None):
     return new, fc
 
 
-@functools.lru_cache(maxsize=256)
-def _discretize(params: PlantParams, amp_lag_s: float, Ts: float, clamp: tuple[int, ...] = ()):
-    """Exact ZOH of plant (+ amplifier lag): Ad, Bu, Bt, position and velocity indices.
-
-    Cached (the matrix exponential is the costliest part of a short run); callers must not
-    modify the returned arrays.
-    """
-    A, Bu, Bt = plant_matrices(params)
-    n = params.n_disks
-    if amp_lag_s > 0:
-        nx = 2 * n + 1
-        A2 = np.zeros((nx, nx))
-        A2[:-1, :-1] = A
-        A2[1, -1] = Bu[1]
-        A2[-1, -1] = -1.0 / amp_lag_s
-        Bu2 = np.zeros(nx)
-        Bu2[-1] = 1.0 / amp_lag_s
-        Bt = np.vstack([Bt, np.zeros((1, n))])
-        A, Bu = A2, Bu2
-    for d in clamp:
-        rows = [2 * (d - 1), 2 * (d - 1) + 1]
-        A[rows] = 0.0
-        Bt[rows] = 0.0
-        if amp_lag_s == 0:
-            Bu[rows] = 0.0
-        elif d == 1:
-            A[1, -1] = 0.0
-    nx = A.shape[0]
-    M = np.zeros((nx + 1 + n, nx + 1 + n))
-    M[:nx, :nx] = A
-    M[:nx, nx] = Bu
-    M[:nx, nx + 1:] = Bt
-    E = scipy.linalg.expm(M * Ts)
-    pos = np.array([2 * i if i < n else 0 for i in range(3)], dtype=np.int64)
-    vel = np.array([2 * i + 1 if i < n else 0 for i in range(3)], dtype=np.int64)
-    out = (E[:nx, :nx].copy(), E[:nx, nx].copy(), E[:nx, nx + 1:].copy(), pos, vel)
-    for a in out:
-        a.flags.writeable = False
-    return out
-
-
 @dataclass(frozen=True)
 class Rig:
     """A virtual Model 205 (one apparatus), configured as one of the manual's plants.
@@ -457,7 +416,7 @@ def _nominal_radius(controller: object, config: int, inertia: str, Ts: float,
     cc = _compile(controller, Ts, config)
     if cc.open_loop:
         return 0.0
-    return _closed_loop_radius(_mount(manual_plant(config, inertia), weights), cc, Ts, delay)
+    return loop_radius(_mount(manual_plant(config, inertia), weights), cc, Ts, delay)
 
 
 def _check_weights(weights) -> tuple[tuple[int, int, float], ...]:
@@ -476,30 +435,6 @@ def _mount(params: PlantParams, weights: tuple) -> PlantParams:
     for disk, n, radius in weights:
         params = params.with_weights(disk, n, radius)
     return params
-
-
-def _closed_loop_radius(params: PlantParams, cc: CompiledController, Ts: float,
-                        delay: bool) -> float:
-    Ad, Bu, _, pos, _ = _discretize(params, 0.0, Ts)
-    n = params.n_disks
-    nx, nc = Ad.shape[0], cc.Ac.shape[0]
-    Cy = np.zeros((3, nx))
-    for i in range(n):
-        Cy[i, pos[i]] = 1.0
-    Dy, By = cc.Dc[1:], cc.Bc[:, 1:]
-    if not delay:
-        top = np.hstack([Ad + np.outer(Bu, Dy @ Cy), np.outer(Bu, cc.Cc)])
-        bot = np.hstack([By @ Cy, cc.Ac])
-        Acl = np.vstack([top, bot])
-    else:
-        Acl = np.zeros((nx + nc + 1, nx + nc + 1))
-        Acl[:nx, :nx] = Ad
-        Acl[:nx, -1] = Bu
-        Acl[nx:nx + nc, :nx] = By @ Cy
-        Acl[nx:nx + nc, nx:nx + nc] = cc.Ac
-        Acl[-1, :nx] = Dy @ Cy
-        Acl[-1, nx:nx + nc] = cc.Cc
-    return float(np.max(np.abs(np.linalg.eigvals(Acl))))
 
 
 def simulate_python_control(rig: Rig, controller: object, trajectory: Trajectory,
@@ -591,7 +526,7 @@ def _pack(rig: Rig, setup: _Setup, plants, ccs, u_ext):
     """Arrays for `_kernels.simulate_batch` (one row per run)."""
     imp, lim = rig.imperfections, rig.limits
     B, nd = len(plants), plants[0].n_disks
-    disc = [_discretize(p, imp.amp_lag_s, rig.Ts, setup.clamp) for p in plants]
+    disc = [zoh_plant(p, imp.amp_lag_s, rig.Ts, setup.clamp) for p in plants]
     Ad = np.stack([d[0] for d in disc])
     Bu = np.stack([d[1] for d in disc])
     Bt = np.stack([d[2] for d in disc])

@@ -4,7 +4,7 @@ import control
 import numpy as np
 import pytest
 
-from ndclab.analysis import loop_margins, sampled_loop_radius
+from ndclab.analysis import loop_margins
 from ndclab.controllers import PID, StateFeedback
 from ndclab.design import (
     ControlLaw,
@@ -18,6 +18,7 @@ from ndclab.design import (
     sylvester_matrix,
 )
 from ndclab.ecp205 import manual_plant, plant_matrices
+from ndclab.sampling import sampled_loop_radius
 
 TS = 0.000884
 P1, P2 = manual_plant(1), manual_plant(2)
