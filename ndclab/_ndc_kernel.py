@@ -122,9 +122,9 @@ def run_linear(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope
     return -1
 
 
-# The mechanism kernel is compiled with cache=False by its owner; a cached caller would not
-# notice changes in it (numba keys the cache on the caller's file only), so this loop is not
-# cached either (about 1 s of compilation per process).
+# This loop inlines the mechanism step of ndclab._mech_kernel.  numba keys its on-disk cache
+# on the caller's file only, so a cached run_mech would keep a stale copy of that step after a
+# change there; it is therefore not cached (about 1 s of compilation per process).
 @njit(cache=False)
 def run_mech(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope, p, xm0, d, blowup,
              y_out, u_out, b_out):
