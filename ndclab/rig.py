@@ -645,8 +645,9 @@ def _make_run(rig: Rig, setup: _Setup, outs, b: int, params: PlantParams, contro
         abort = Abort(limit=name, time_s=time_s, value=value, threshold=float(threshold),
                       disk=disk, message=_ABORT_MESSAGES[code])
     meta = {"Ts": rig.Ts * e, "servo_Ts": rig.Ts, "sample_every": e, "config": rig.config,
-            "unit": rig.unit, "controller": repr(controller), "trajectory": setup.trajectory,
-            "imperfections": repr(rig.imperfections), "params": repr(params),
+            "unit": rig.unit, "weights": rig.weights, "controller": repr(controller),
+            "trajectory": setup.trajectory, "imperfections": repr(rig.imperfections),
+            "params": repr(params),
             "servo_multiple": rig.servo_multiple}
     # The kernel never leaves NaN/inf (it aborts first) and the output rows belong to this
     # run alone, so they are handed over without a copy; the reference is shared, so copied.

@@ -96,6 +96,8 @@ def test_weights_on_one_disk_lower_its_free_frequency():
     expected = [np.sqrt(x.k1 / x.J2 - (x.c2 / (2 * x.J2)) ** 2) for x in (p, q)]
     np.testing.assert_allclose([wd(bare), wd(loaded)], expected, rtol=2e-3)  # 1-sample jitter
     assert wd(loaded) < 0.7 * wd(bare)
+    run = loaded.run(OpenLoop(), dwell(0.01))
+    assert run.meta["weights"] == ((2, 4, 0.09),) and run.meta["unit"] == 3
 
 
 def test_weights_bad_input():
