@@ -12,7 +12,8 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-__all__ = ["minimal_realization", "siso_ratio", "sparse_realization", "zpk_to_ss"]
+__all__ = ["freqresp_siso", "minimal_realization", "siso_ratio", "sparse_realization",
+           "zpk_to_ss"]
 
 
 def _siso(sys, name: str) -> ct.StateSpace:
@@ -292,3 +293,25 @@ def sparse_realization(A: np.ndarray, B: np.ndarray, C: np.ndarray):
     Tq, Z = sla.schur(Ab, output="real")
     Tq[np.tril_indices_from(Tq, -2)] = 0.0
     return np.ascontiguousarray(Tq), Z.T @ Bb, Cb @ Z
+
+
+def freqresp_siso(sys: ct.StateSpace, s: np.ndarray) -> np.ndarray:
+    """G(s) = C (sI - A)^-1 B + D of a SISO state space at many points, in one batched solve.
+
+    python-control's ``sys(s)`` solves one system per point in a Python loop; for the
+    thousands of Welch bins of a spectrum this is the same arithmetic in one LAPACK call.
+
+    Examples
+    --------
+    >>> G = ct.ss(ct.tf([1.0], [1.0, 1.0]))
+    >>> freqresp_siso(G, np.array([0.0, 1j])).round(12).tolist()
+    [(1+0j), (0.5-0.5j)]
+    """
+    s = np.asarray(s, dtype=complex).ravel()
+    A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)[:, :1]
+    C, D = np.asarray(sys.C, dtype=float)[:1], complex(np.asarray(sys.D)[0, 0])
+    if A.shape[0] == 0:
+        return np.full(s.shape, D)
+    M = s[:, None, None] * np.eye(A.shape[0]) - A
+    X = np.linalg.solve(M, np.broadcast_to(B, (s.size, *B.shape)))
+    return (C @ X)[:, 0, 0] + D

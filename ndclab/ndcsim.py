@@ -32,7 +32,7 @@ import scipy.signal as sps
 
 from ndclab import _mech_kernel as MK
 from ndclab import _ndc_kernel as K
-from ndclab._lti import sparse_realization
+from ndclab._lti import freqresp_siso, sparse_realization
 from ndclab.ndc import _Architecture, _siso
 from ndclab.voicecoil import Mechanism
 
@@ -585,5 +585,5 @@ def spectral_feedback_db(result: Result, plant, resolution_hz: float = 1.0) -> t
     f, syy, sdd = f[1:], syy[1:], sdd[1:]
     if not np.all(syy > 0) or not np.all(sdd > 0):
         raise ValueError("the run must have a nonzero disturbance and sensor signal")
-    pw = np.abs(np.asarray(P(2j * np.pi * f)).ravel()) ** 2
+    pw = np.abs(freqresp_siso(P, 2j * np.pi * f)) ** 2
     return f, 10 * np.log10(pw * sdd / syy)

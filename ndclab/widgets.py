@@ -14,7 +14,7 @@ from ndclab.rig import Rig
 from ndclab.trajectory import step
 
 __all__ = ["notch_figure", "notch_panel", "pd_figure", "pd_panel", "pd_step_and_sweep",
-           "plr_figure", "plr_panel"]
+           "plr_figure", "plr_panel", "plr_spectra"]
 
 
 def pd_step_and_sweep(kp: float, kd: float, *, rig: Rig | None = None,
@@ -141,14 +141,14 @@ def _plr_designs():
     return P, mech, plr, q
 
 
-def plr_figure(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14: float = 0.003,
-               *, level: int = 1, duration_s: float = 1.0, seed: int = 14, axes=None):
-    """PLRQC thresholds (eq. 13) against the sensor spectrum at a disturbance level (§6.8).
+def plr_spectra(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14: float = 0.003,
+                *, level: int = 1, duration_s: float = 1.0, seed: int = 14) -> dict:
+    """The re-simulation behind :func:`plr_figure` (no drawing).
 
     The PLRQC of Lab 14 (surrogate models) with limits ``u11 > u12 > u13 > u14`` and the PLR
     with the paper's limits see the same disturbance (``level``, ``seed``) for ``duration_s``
-    on the nonlinear mechanism. Left: sensor PSDs; right: the measured feedback
-    (:func:`ndclab.ndcsim.spectral_feedback_db`). Returns the two Axes.
+    on the nonlinear mechanism. Returns ``{name: (result, f_hz, feedback_db)}`` with the
+    measured feedback of :func:`ndclab.ndcsim.spectral_feedback_db`.
     """
     from ndclab import ndcsim
     from ndclab.ndc import PLRQC, U1Path
@@ -157,17 +157,28 @@ def plr_figure(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14: 
     P, mech, plr, q0 = _plr_designs()
     q = PLRQC(q0.C, q0.u3, tuple(U1Path(p.N, lim) for p, lim in zip(q0.paths, lims,
                                                                        strict=True)))
-    if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(8, 3), dpi=80)
     runs = ndcsim.simulate_batch({"PLR (paper limits)": plr, "PLRQC": q}, mech, levels=(level,),
                                  by_level=True, rng=np.random.default_rng(seed),
                                  duration_s=duration_s)
+    return {name: (r, *ndcsim.spectral_feedback_db(r, P)) for (name, _), r in runs.items()}
+
+
+def plr_figure(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14: float = 0.003,
+               *, level: int = 1, duration_s: float = 1.0, seed: int = 14, axes=None):
+    """PLRQC thresholds (eq. 13) against the sensor spectrum at a disturbance level (§6.8).
+
+    The runs of :func:`plr_spectra`. Left: sensor PSDs; right: the measured feedback, with the
+    PLRQC's mean over 1-10 Hz and its worst regeneration over 50-100 Hz in the title. Returns
+    the two Axes.
+    """
+    out = plr_spectra(u11, u12, u13, u14, level=level, duration_s=duration_s, seed=seed)
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(8, 3), dpi=80)
     ax1, ax2 = axes
-    for (name, _), r in runs.items():
+    for name, (r, f, fb) in out.items():
         r.plot_spectrum(ax=ax1, lw=0.8)
-        f, fb = ndcsim.spectral_feedback_db(r, P)
         ax2.semilogx(f, fb, lw=0.8, label=name)
-    f, fb = ndcsim.spectral_feedback_db(runs[("PLRQC", level)], P)
+    _, f, fb = out["PLRQC"]
     lo, hi = (f >= 1) & (f <= 10), (f >= 50) & (f <= 100)
     ax1.set(xlim=(1, 1000), title=f"Level {level} sensor PSD")
     ax2.axhline(0, color="0.5", lw=0.6)

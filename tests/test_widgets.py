@@ -49,5 +49,17 @@ def test_plr_figure_draws_and_refuses_bad_thresholds():
         widgets.plr_figure(0.005, 0.012, 0.004, 0.003)
 
 
+def test_plr_spectra_is_what_the_figure_draws():
+    out = widgets.plr_spectra(duration_s=1.0)
+    assert list(out) == ["PLR (paper limits)", "PLRQC"]
+    fig, axes = plt.subplots(1, 2)
+    widgets.plr_figure(axes=axes, duration_s=1.0)
+    for line, (r, f, fb) in zip(axes[1].lines[:2], out.values(), strict=True):
+        np.testing.assert_array_equal(line.get_xdata(), f)
+        assert r.y.size == 5000 and not r.diverged
+        np.testing.assert_array_equal(line.get_ydata(), fb)  # deterministic (seed 14)
+    plt.close("all")
+
+
 def test_plr_panel_builds():
     assert len(widgets.plr_panel().children) == 3
