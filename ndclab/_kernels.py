@@ -55,6 +55,7 @@ def _run_one(  # noqa: C901 - one flat loop is what numba optimises best
     sat_on, dacq_on, encq_on, delay_on = flags[0], flags[1], flags[2], flags[3]
     has_fric = fcb[0] > 0 or fcb[1] > 0 or fcb[2] > 0
     sat_ticks_max, max_speed, max_defl = limits[0], limits[1], limits[2]
+    u_drive_max = limits[3] / dnm  # drive torque limit in effort units (inf: none)
     for i in range(3):
         stuck[i] = carry[b, i] > 0.5
     u_prev = carry[b, 3]
@@ -128,12 +129,17 @@ def _run_one(  # noqa: C901 - one flat loop is what numba optimises best
                 out_enc[b, i, j_out] = v[i + 1]
             out_u[b, j_out] = u_apply * (32.0 * 10.0 / 32768.0)
         # torques in N·m: cogging/ripple on disk 1, disturbance drive
+        u_drive = u_apply  # the amplifier's current limit clips the torque command
+        if u_drive > u_drive_max:
+            u_drive = u_drive_max
+        elif u_drive < -u_drive_max:
+            u_drive = -u_drive_max
         tq[0] = 0.0
         tq[1] = 0.0
         tq[2] = 0.0
         if cog_a != 0.0 or cog_r != 0.0:
             ang = cog_n * _TWO_PI_PER_REV * x[pos_idx[0]]
-            tq[0] += (cog_a + cog_r * dnm * abs(u_apply)) * math.sin(ang)
+            tq[0] += (cog_a + cog_r * dnm * abs(u_drive)) * math.sin(ang)
         dv = DS[k]
         if p_amp != 0.0:
             dv += p_amp * math.sin(p_cyc * _TWO_PI_PER_REV * x[pos_idx[ddisk]] + p_ph)
@@ -143,7 +149,7 @@ def _run_one(  # noqa: C901 - one flat loop is what numba optimises best
         tq[ddisk] += knm * dv
         # exact ZOH step of the linear part
         for i in range(nx):
-            s = bu[i] * u_apply
+            s = bu[i] * u_drive
             for j in range(nx):
                 s += A[i, j] * x[j]
             for j in range(nd):

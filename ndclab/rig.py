@@ -81,6 +81,11 @@ class Imperfections:
         not reproduce the §6.5i gap.
     computation_delay : bool
         Apply the control effort one sample late. Default False.
+    drive_torque_limit_nm : float or None
+        Largest torque the drive delivers (an amplifier current limit), N·m; commands beyond
+        it give this torque. Default None: the linear A.1i gain chain up to the DAC's ±10 V
+        (10 V x ``KAKTKP`` = 7 N·m). The manual gives no value; Lab 08 estimates one from the
+        saturated 16,000-count step of §6.8i and tests it on the limit cycle of Fig. 6.8-3i.
     """
 
     dac_saturation: bool = True
@@ -93,6 +98,7 @@ class Imperfections:
     cogging_cycles_per_rev: float = 36.0
     amp_lag_s: float = 1e-3
     computation_delay: bool = False
+    drive_torque_limit_nm: float | None = None
 
     def __post_init__(self) -> None:
         c = tuple(float(x) for x in np.broadcast_to(np.asarray(self.coulomb_nm, float), (3,)))
@@ -109,6 +115,13 @@ class Imperfections:
             raise ValueError(f"coulomb_nm={c!r} must be finite and non-negative")
         if self.breakaway_ratio < 1.0:
             raise ValueError(f"breakaway_ratio={self.breakaway_ratio!r} must be >= 1")
+        lim = self.drive_torque_limit_nm
+        if lim is not None:
+            if isinstance(lim, bool) or not isinstance(lim, int | float | np.floating):
+                raise TypeError(f"drive_torque_limit_nm={lim!r} must be a real number or None")
+            if not (math.isfinite(lim) and lim > 0):
+                raise ValueError(f"drive_torque_limit_nm={lim!r} must be positive and finite")
+            object.__setattr__(self, "drive_torque_limit_nm", float(lim))
 
     @classmethod
     def ideal(cls) -> Imperfections:
@@ -555,7 +568,8 @@ def _pack(rig: Rig, setup: _Setup, plants, ccs, u_ext):
     sat_ticks = 0 if sat_s is None else max(1, math.ceil(sat_s / rig.Ts))
     limits = np.array([sat_ticks,
                        np.inf if lim.max_speed_counts_s is None else lim.max_speed_counts_s,
-                       np.inf if lim.max_deflection_counts is None else lim.max_deflection_counts])
+                       np.inf if lim.max_deflection_counts is None else lim.max_deflection_counts,
+                       np.inf if imp.drive_torque_limit_nm is None else imp.drive_torque_limit_nm])
     return (Ad, Bu, Bt, pos, vel, nd, x0, Ac, Bc, Cc, Dc, xc0, rig.servo_multiple,
             setup.r, u_ext, setup.dist_series.reshape(1, -1),
             np.full(B, 0 if dd is None else dd.disk - 1, dtype=np.int64), pos_dist,

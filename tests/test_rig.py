@@ -324,6 +324,27 @@ def test_amplifier_lag_closed_form():
     np.testing.assert_allclose(run.encoders[0, : t.size], theta, rtol=1e-9, atol=1e-9)
 
 
+def test_drive_torque_limit_closed_form():
+    """A current-limited drive: a 5 V open-loop step on the rigid disk accelerates at the
+    limit, theta = (T_max KE / J) t^2 / 2 (counts), while the logged effort stays 5 V; below
+    the limit the drive is linear (a 0.1 V step is unchanged)."""
+    p = replace(manual_plant(1), c1=0.0)
+    lim = replace(IDEAL, drive_torque_limit_nm=1.0)
+    linear = 0.1 / (32 * KC) * p.khw / KE  # 0.1 V through the gain chain (N m)
+    for volts, torque in ((5.0, 1.0), (0.1, linear)):
+        run = Rig(config=1, imperfections=lim).run_batch(
+            [p], step(volts, dwell_s=0.2), controller=OpenLoop())[0]
+        t = run.t[run.t < 0.2]
+        np.testing.assert_allclose(run.encoders[0, : t.size], torque * KE / p.J1 * t**2 / 2,
+                                   rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(run.control_v[: t.size], volts, rtol=1e-12)
+    with pytest.raises(ValueError, match="drive_torque_limit_nm=-1"):
+        Imperfections(drive_torque_limit_nm=-1.0)
+    with pytest.raises(TypeError, match="drive_torque_limit_nm=True"):
+        Imperfections(drive_torque_limit_nm=True)
+    assert Imperfections.ideal().drive_torque_limit_nm is None
+
+
 def test_computation_delay_shifts_open_loop_response():
     traj = sine(0.5, 3.0, 0.5)
     a = Rig(config=2, imperfections=IDEAL).run(OpenLoop(), traj)
