@@ -85,6 +85,19 @@ def _ndc_step(y, A, band, banded, cols, B, Cv, D, blk, x, lims, kg, bp, hb, slop
     return u
 
 
+@njit(cache=True, inline="always")
+def _record(k, y, u, bout, blowup, y_out, u_out, b_out):
+    """Store sample k of y, u and the NDC outputs; False (nothing stored) once |u| or |y|
+    reaches ``blowup``."""
+    if not (abs(u) < blowup and abs(y) < blowup):
+        return False
+    y_out[k] = y
+    u_out[k] = u
+    for i in range(bout.shape[0]):
+        b_out[i, k] = bout[i]
+    return True
+
+
 @njit(cache=True)
 def run_linear(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope, Ap, Bp, Cp,
                xp0, d, blowup, y_out, u_out, b_out):
@@ -105,12 +118,8 @@ def run_linear(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope
             y += Cp[j] * xp[j]
         u = _ndc_step(y, A, band, banded, cols, B, Cv, D, blk, x, lims, kg, bp, hb, slope, inp,
                       tmp, bout)
-        if not (abs(u) < blowup and abs(y) < blowup):
+        if not _record(k, y, u, bout, blowup, y_out, u_out, b_out):
             return k
-        y_out[k] = y
-        u_out[k] = u
-        for i in range(bout.shape[0]):
-            b_out[i, k] = bout[i]
         a = kg[0] * bout[bout.shape[0] - 1] + d[k]
         for r in range(npl):
             acc = Bp[r] * a
@@ -146,11 +155,7 @@ def run_mech(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope, 
     for k in range(n_steps):
         u = _ndc_step(y, A, band, banded, cols, B, Cv, D, blk, x, lims, kg, bp, hb, slope, inp,
                       tmp, bout)
-        if not (abs(u) < blowup and abs(y) < blowup):
+        if not _record(k, y, u, bout, blowup, y_out, u_out, b_out):
             return k
-        y_out[k] = y
-        u_out[k] = u
-        for i in range(bout.shape[0]):
-            b_out[i, k] = bout[i]
         y = mech_step_buffered(xm, kg[0] * bout[nb3] + d[k], p, dt, mtmp)
     return -1

@@ -10,6 +10,7 @@ import control
 import numpy as np
 import scipy.linalg
 
+from ndclab._records import check_record
 from ndclab.design import ControlLaw
 from ndclab.ecp205 import KE, PlantParams, plant_matrices
 
@@ -387,9 +388,7 @@ def sustained_oscillation(t, y, *, early_s: tuple[float, float] = (2.0, 3.0),
     >>> sustained_oscillation(t, 100 * np.exp(-t) * np.sin(2 * np.pi * 3 * t))
     False
     """
-    tt, yy = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
-    if tt.ndim != 1 or yy.shape != tt.shape:
-        raise ValueError(f"t and y must be 1-D of equal length; got {tt.shape} and {yy.shape}")
+    tt, yy = check_record(t, y, min_samples=2)
     first = (tt > early_s[0]) & (tt < early_s[1])
     last = tt > tt[-1] - last_s
     if not first.any() or early_s[1] > tt[-1] - last_s:
@@ -509,14 +508,7 @@ def sine_fit(t: object, y: object, freq_hz: float) -> SineFit:
     >>> round(f.amplitude, 6), round(f.phase_rad, 6), round(f.offset, 6)
     (0.3, 0.5, 1.5)
     """
-    tt = np.asarray(t, dtype=float)
-    yy = np.asarray(y, dtype=float)
-    if tt.ndim != 1 or yy.shape != tt.shape:
-        raise ValueError(f"t and y must be 1-D of equal length; got {tt.shape} and {yy.shape}")
-    if tt.size < 3:
-        raise ValueError(f"t has {tt.size} samples; at least 3 are needed")
-    if not (np.all(np.isfinite(tt)) and np.all(np.isfinite(yy))):
-        raise ValueError("t and y must be finite")
+    tt, yy = check_record(t, y, min_samples=3)
     if isinstance(freq_hz, bool) or not isinstance(freq_hz, int | float | np.floating):
         raise TypeError(f"freq_hz={freq_hz!r} must be a real number")
     if not (math.isfinite(freq_hz) and freq_hz > 0):

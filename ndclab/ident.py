@@ -9,6 +9,7 @@ from scipy import integrate, signal
 
 # The FRF tools live in ndclab.frf; they are re-exported here so that
 # ``ndclab.ident.estimate_frf`` (the name other modules were told to use) works.
+from ndclab._records import check_record
 from ndclab.frf import FrfEstimate, TfFit, antiresonance_hz, estimate_frf, fit_tf, sweep_frf
 
 __all__ = [
@@ -22,20 +23,6 @@ __all__ = [
 # Appendix A.1i: kc = 10/32768 V per DAC count, ks = 32 (software gain).
 _KC = 10.0 / 32768.0
 _KS = 32.0
-
-
-def _check_ty(t, y, name="y") -> tuple[np.ndarray, np.ndarray]:
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if t.ndim != 1 or y.shape != t.shape:
-        raise ValueError(f"t and {name} must be 1-D of equal length; got {t.shape=}, {y.shape=}")
-    if t.size < 16:
-        raise ValueError(f"need at least 16 samples; got {t.size=}")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
-        raise ValueError(f"t and {name} must be finite")
-    if not np.all(np.diff(t) > 0):
-        raise ValueError("t must be strictly increasing")
-    return t, y
 
 
 def log_decrement(peaks, n: int) -> float:
@@ -177,7 +164,7 @@ def free_response(t, y, *, n_cycles: int | None = None, remove_mean: bool = True
     >>> round(fr.omega_n, 4), round(fr.zeta, 5)
     (12.0, 0.02)
     """
-    t, y = _check_ty(t, y)
+    t, y = check_record(t, y)
     if n_cycles is not None and n_cycles < 1:
         raise ValueError(f"{n_cycles=} must be a positive integer")
     if not 0 < min_fraction < 1:
@@ -423,7 +410,7 @@ def khw_from_acceleration(t, y_counts, u, J: float, *, u_units: str = "V", kc: f
     >>> round(est.gain_per_volt, 6), round(est.khw, 3)
     (1780.0, 17.383)
     """
-    t, y = _check_ty(t, y_counts, "y_counts")
+    t, y = check_record(t, y_counts, "y_counts")
     u = np.broadcast_to(np.asarray(u, dtype=float), t.shape) if np.ndim(u) == 0 else u
     u = np.asarray(u, dtype=float)
     if u.shape != t.shape:
@@ -510,7 +497,7 @@ def modal_free_decay(t, y, bands_hz, *, order: int = 2, trim_s: float | None = N
     >>> np.round(est.omega_n, 1), np.round(est.zeta, 3)
     (array([35., 64.]), array([0.03 , 0.012]))
     """
-    t, y = _check_ty(t, y)
+    t, y = check_record(t, y)
     bands = np.asarray(bands_hz, dtype=float)
     if bands.ndim != 2 or bands.shape[1] != 2 or bands.shape[0] < 1:
         raise ValueError(f"bands_hz must be a sequence of (f_lo, f_hi); got shape {bands.shape}")
@@ -584,7 +571,7 @@ def spin_down(t, omega, *, v_min_fraction: float = 0.05,
     >>> round(sd.c_star, 4), round(sd.coulomb_decel, 3)
     (0.8, 2.0)
     """
-    t, w = _check_ty(t, omega, "omega")
+    t, w = check_record(t, omega, "omega")
     if not 0 < v_min_fraction < 1:
         raise ValueError(f"{v_min_fraction=} must be in (0, 1)")
     sgn = np.sign(w[0])

@@ -139,9 +139,10 @@ def discretize_bank(arch: _Architecture, fs: float, gains: np.ndarray | None = N
     lims = arch.limits.astype(float)
     bp = np.sort(np.concatenate([-lims, lims]))
     kg = np.ones(len(blocks)) if gains is None else np.asarray(gains, dtype=float)
-    _check_well_posed(D, lims, kg, bp)
-    return Bank(A, band, banded, cols, B, Cv, D, n, offsets, blk, lims, bp,
-                _h(bp, D, lims, kg), 1.0 + float(D[-1]), Ts)
+    hb = _h(bp, D, lims, kg)
+    _check_well_posed(bp, hb, 1.0 + float(D[-1]))
+    return Bank(A, band, banded, cols, B, Cv, D, n, offsets, blk, lims, bp, hb,
+                1.0 + float(D[-1]), Ts)
 
 
 def _h(u: np.ndarray, D, lims, kg) -> np.ndarray:
@@ -152,12 +153,12 @@ def _h(u: np.ndarray, D, lims, kg) -> np.ndarray:
             + D[-1] * (u[:, 0] - kg[-1] * sat[:, -1]))
 
 
-def _check_well_posed(D, lims, kg, bp) -> None:
-    """Every slope of the piecewise-linear algebraic-loop function must be positive."""
-    mids = np.concatenate([[bp[0] - 1], (bp[:-1] + bp[1:]) / 2, [bp[-1] + 1]])
-    for u in mids:
-        lin = np.abs(u) < lims
-        slope = 1 + np.sum(D[1:-1] * kg[1:-1] * lin[:-1]) + D[-1] * (1 - kg[-1] * lin[-1])
+def _check_well_posed(bp: np.ndarray, hb: np.ndarray, outer_slope: float) -> None:
+    """Every slope of the piecewise-linear h (between and beyond its kinks) must be positive."""
+    wide = np.diff(bp) > 0
+    mids = ((bp[:-1] + bp[1:]) / 2)[wide]
+    slopes = (np.diff(hb)[wide] / np.diff(bp)[wide])
+    for u, slope in [(bp[-1] + 1.0, outer_slope), *zip(mids, slopes, strict=True)]:
         if slope <= 1e-12:
             raise ValueError(f"algebraic loop ill-posed: slope {slope:.3g} at |u| = {abs(u):.3g}"
                              " (direct feed-through of N1i/TNDC3 too negative)")

@@ -14,7 +14,7 @@ import numpy as np
 from ndclab import _kernels
 from ndclab._zoh import loop_radius, zoh_plant
 from ndclab.controllers import Callback, CompiledController
-from ndclab.ecp205 import KE, PlantParams, manual_plant, plant_ss
+from ndclab.ecp205 import KC, KE, KS, PlantParams, manual_plant, plant_ss
 from ndclab.run import Abort, Run
 from ndclab.trajectory import Trajectory
 
@@ -320,6 +320,24 @@ class Rig:
     def Ts_control(self) -> float:
         """Controller sampling period ``Ts * servo_multiple`` (s)."""
         return self.Ts * self.servo_multiple
+
+    def drive_torque_nm(self, control_v) -> np.ndarray:
+        """Torque (N·m) the drive applies on disk 1 for logged efforts `control_v` (V).
+
+        The A.1i gain chain, ``khw / (ke ks kc)`` N·m per volt of this apparatus, clipped at
+        ``imperfections.drive_torque_limit_nm`` as the kernel does (before the amplifier lag,
+        which is not applied here).
+
+        Examples
+        --------
+        >>> r = Rig(config=1, imperfections=Imperfections(drive_torque_limit_nm=1.0))
+        >>> r.drive_torque_nm([0.1, 5.0, -5.0]).round(4).tolist()
+        [0.07, 1.0, -1.0]
+        """
+        v = np.asarray(control_v, dtype=float)
+        torque = v / (KS * KC) * self.params.khw / KE
+        lim = self.imperfections.drive_torque_limit_nm
+        return torque if lim is None else np.clip(torque, -lim, lim)
 
     def check_stability(self, controller: object) -> bool:
         """True if the sampled loop with the nominal linear model is stable; warns otherwise.

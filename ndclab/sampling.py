@@ -11,9 +11,9 @@ import math
 import control
 import numpy as np
 
-from ndclab._zoh import loop_radius
+from ndclab._zoh import loop_radius, zoh_plant
 from ndclab.controllers import CompiledController
-from ndclab.ecp205 import KAKTKP, KC, KS, PlantParams, plant_matrices
+from ndclab.ecp205 import KAKTKP, KC, KS, PlantParams
 
 __all__ = [
     "sampling_phase_lag_deg",
@@ -116,16 +116,10 @@ def sampled_open_loop(params: PlantParams, controller: object, Ts: float,
     """
     cc = _compiled(params, controller, Ts, amp_lag_s)
     n = params.n_disks
-    A, Bu, _ = plant_matrices(params)
-    nx = A.shape[0]
-    C = np.zeros((n, nx))
-    C[np.arange(n), 2 * np.arange(n)] = 1.0
-    B = Bu.reshape(-1, 1)
-    if amp_lag_s > 0:  # effort -> lag state -> the drive torque
-        A = np.block([[A, B], [np.zeros((1, nx)), -np.ones((1, 1)) / amp_lag_s]])
-        B = np.vstack([np.zeros((nx, 1)), np.ones((1, 1)) / amp_lag_s])
-        C = np.hstack([C, np.zeros((n, 1))])
-    P = control.c2d(control.ss(A, B, C, np.zeros((n, 1))), Ts, method="zoh")
+    Ad, Bu, _, pos, _ = zoh_plant(params, amp_lag_s, Ts)  # the rig's own sampled plant
+    C = np.zeros((n, Ad.shape[0]))
+    C[np.arange(n), pos[:n]] = 1.0
+    P = control.ss(Ad, Bu.reshape(-1, 1), C, np.zeros((n, 1)), Ts)
     nc = cc.Ac.shape[0]
     Dy = -cc.Dc[1 : 1 + n].reshape(1, n)
     if nc:

@@ -135,10 +135,12 @@ class Mechanism:
 
     def rest_of_plant(self) -> control.StateSpace:
         """R(s): sensor lag, helical-spring pair and high-frequency modes (unity DC gain)."""
-        try:  # cached: every simulation asks for it (a live panel several times per update)
-            return _rest_of_plant(tuple(self.rest_zeros), tuple(self.rest_poles))
-        except TypeError:  # unhashable factors (lists): build it afresh
-            return zpk_hz(list(self.rest_zeros), list(self.rest_poles), 1.0)
+        return self._rest
+
+    @functools.cached_property
+    def _rest(self) -> control.StateSpace:
+        # built once per mechanism: every simulation asks for it, a live panel several times
+        return zpk_hz(list(self.rest_zeros), list(self.rest_poles), 1.0)
 
     def _mass(self, extra_stiffness: float = 0.0) -> control.StateSpace:
         m, c = self.mass_kg, self.damping_ns_per_m
@@ -179,11 +181,6 @@ class Mechanism:
     def initial_state(self) -> np.ndarray:
         """Zero state (at rest, no friction stress): ``[q, v, z, r...]``."""
         return np.zeros(3 + self.rest_of_plant().nstates)
-
-
-@functools.lru_cache(maxsize=32)
-def _rest_of_plant(zeros: tuple, poles: tuple) -> control.StateSpace:
-    return zpk_hz(list(zeros), list(poles), 1.0)
 
 
 def surrogate_plant() -> control.StateSpace:

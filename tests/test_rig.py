@@ -338,6 +338,9 @@ def test_drive_torque_limit_closed_form():
         np.testing.assert_allclose(run.encoders[0, : t.size], torque * KE / p.J1 * t**2 / 2,
                                    rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(run.control_v[: t.size], volts, rtol=1e-12)
+        rig_t = Rig(config=1, imperfections=lim)
+        np.testing.assert_allclose(rig_t.drive_torque_nm(run.control_v[: t.size]), torque,
+                                   rtol=1e-12)
     with pytest.raises(ValueError, match="drive_torque_limit_nm=-1"):
         Imperfections(drive_torque_limit_nm=-1.0)
     with pytest.raises(TypeError, match="drive_torque_limit_nm=True"):

@@ -114,6 +114,8 @@ def test_sampled_loop_radius_with_amplifier_lag_matches_the_open_loop():
 def test_rig_stability_check_uses_the_same_sampled_loop():
     """Rig.check_stability warns exactly when sampled_loop_radius > 1 (one ZOH model)."""
     pd = pd_gains(2.0, zeta=1.0, J=P1.J1, khw=P1.khw).to_controller()
+    rhos = [sampled_loop_radius(P1, pd, m * 0.000884) for m in (64, 66)]
+    assert rhos[0] < 1 < rhos[1]  # both branches below are exercised
     for servo_multiple in (64, 66):  # 56.6 ms and 58.3 ms, around the 57.9 ms limit
         rig = Rig(config=1, servo_multiple=servo_multiple)
         rho = sampled_loop_radius(P1, pd, rig.Ts_control)
