@@ -41,7 +41,9 @@ def test_teq_row_matches_formula(ndc_loop, name):
     ref = [fr(arch.C * P)] + [fr(p.N) for p in arch.paths] + [-T3]
     F = fr(arch.teq(P))
     for j, r in enumerate(ref):
-        np.testing.assert_allclose(F[0, j], r / (1 + T3), rtol=1e-7, atol=1e-12)
+        # 1e-6: the interconnected realisation (poles 1 Hz .. 850 Hz) loses about 7 digits on
+        # the smallest entries (4e-7 seen with one BLAS build, 1e-8 with another)
+        np.testing.assert_allclose(F[0, j], r / (1 + T3), rtol=1e-6, atol=1e-12)
 
 
 def test_teq_realisation_is_minimal(ndc_loop):

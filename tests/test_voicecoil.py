@@ -65,7 +65,7 @@ def test_third_order_rolloff_starting_50_to_100hz(P):
     assert -18.5 < slope_db_per_oct(P, 110.0, 160.0) < -15.0
     np.testing.assert_allclose(slope_db_per_oct(P, 10.0, 20.0), -6.02, atol=1.0)
     real_poles = sorted(abs(p) / TWO_PI for p in P.poles() if abs(p.imag) < 1e-9)
-    assert sum(50 <= f <= 100 for f in real_poles) == 2
+    assert sum(50 <= f <= 100 * (1 + 1e-9) for f in real_poles) == 2  # the 100 Hz pole, to rounding
 
 
 def test_lightly_damped_high_frequency_modes(P):
