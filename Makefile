@@ -47,16 +47,16 @@ nbval: $(VENV)/.stamp-test
 test: lint unit nbval
 
 notebooks: $(VENV)/.stamp-test
-	$(PY) -m ndclab.tools.run_notebooks labs
-	$(PY) -m ndclab.tools.repro_report --readme README.md
+	$(PY) -m ndclab.course.build.run_notebooks labs
+	$(PY) -m ndclab.course.build.repro_report --readme README.md
 
 bench: $(VENV)/.stamp-test
 	@for b in bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 book: $(VENV)/.stamp-book
-	$(PY) -m ndclab.tools.stage_book --edition $(EDITION) labs book/labs
+	$(PY) -m ndclab.course.build.stage_book --edition $(EDITION) labs book/labs
 	$(VENV)/bin/jupyter-book build book -W -n --keep-going
-	$(PY) -m ndclab.tools.check_site book/_build/html --edition $(EDITION)
+	$(PY) -m ndclab.course.build.check_site book/_build/html --edition $(EDITION)
 	@echo "site: book/_build/html/index.html"
 
 # Browser tests of the built site. The site is built from the stored notebook outputs (no

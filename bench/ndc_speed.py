@@ -4,10 +4,10 @@ Prints, side by side from one run (one core, after warm-up):
 
 * ``ndc_steps_per_s``: CPU-time rate (``time.process_time``, one thread, so a loaded machine does
   not distort it; best of three runs of 1e6 steps, every run printed) of the numba kernel
-  (``ndclab.ndcsim.simulate``), full PLRQC loop (7th-order C, four U1 paths, U3 NDC, Tustin,
+  (``nonlinear.ndcsim.simulate``), full PLRQC loop (7th-order C, four U1 paths, U3 NDC, Tustin,
   algebraic-loop solve) with the Dahl-friction mechanism;
 * ``ndc_ratio_vs_python_control``: the same loop as a python-control ``nlsys`` through
-  ``input_output_response`` (``ndclab.ndcsim.reference_simulation``);
+  ``input_output_response`` (``ndclab.nonlinear.ndcsim.reference_simulation``);
 * ``ndc_max_abs_diff_linear``: max |difference| of y and u between the two on a linear case
   (friction-free mechanism, small disturbance, no limit reached).
 
@@ -20,7 +20,9 @@ import time
 
 import numpy as np
 
-from ndclab import loopshape, ndc, ndcsim, voicecoil
+from ndclab.nonlinear import architectures as ndc
+from ndclab.nonlinear import ndcsim
+from ndclab.obrien2019 import paper, voicecoil
 
 FS = 5000.0
 LIMITS = [0.014, 0.012, 0.005, 0.003]  # paper §6.7
@@ -28,10 +30,10 @@ REPEATS = 3  # best of 3 runs of 1e6 steps (timeit's rule: the minimum is the le
 
 
 def build_plrqc():
-    """PLRQC on the surrogate: C of §6.4, CAS = ndc.surrogate_cas, gain-shifted U1 models."""
+    """PLRQC on the surrogate: C of §6.4, CAS = paper.surrogate_cas, gain-shifted U1 models."""
     P = voicecoil.surrogate_plant()
-    C = loopshape.nyquist_stable_controller(P)
-    CAS = ndc.surrogate_cas(P)
+    C = paper.nyquist_stable_controller(P)
+    CAS = paper.surrogate_cas(P)
     u3 = ndc.design_u3ndc(P, C, CAS)
     models = [g * P for g in (0.8, 0.6, 0.45)]  # gain shifts, as voicecoil.DiminishingModels
     return P, ndc.design_plrqc(P, C, models, LIMITS, quiescent=CAS, u3=u3)

@@ -11,9 +11,9 @@ import time
 
 import numpy as np
 
-from ndclab.controllers import StateFeedback
-from ndclab.rig import Imperfections, Rig, simulate_python_control
-from ndclab.trajectory import step
+from ndclab.rig.apparatus import Imperfections, Rig, simulate_python_control
+from ndclab.rig.controllers import StateFeedback
+from ndclab.rig.trajectory import step
 
 K_LQR = np.array([0.717, 0.0294, 0.283, 0.0847])  # ECP manual §6.7i LQR gain, Plant #2
 

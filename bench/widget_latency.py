@@ -13,7 +13,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ndclab import widgets  # noqa: E402
+from ndclab.course import widgets  # noqa: E402
 
 
 def _median_ms(fn, n=20):

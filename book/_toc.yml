@@ -34,7 +34,7 @@ parts:
       - file: api/index
         sections:
           - file: api/rig
-          - file: api/identification
-          - file: api/design
-          - file: api/stability
+          - file: api/linear
+          - file: api/nonlinear
+          - file: api/obrien2019
           - file: api/course

@@ -1,262 +1,80 @@
 """ndclab: a virtual ECP Model 205 lab and a nonlinear dynamic compensation toolkit.
 
-Notebooks write ``import ndclab as ndc``. The public names below are re-exported from their
-home modules, which can also be imported directly (``from ndclab import rig``).
+Notebooks write ``import ndclab as ndl``. The library has five rooms, imported on first use
+(``import ndclab`` itself imports neither python-control nor numba):
+
+- :mod:`ndclab.rig`: the virtual Model 205 (units, plants, controllers, trajectories, runs);
+- :mod:`ndclab.linear`: identification, classical design, loop analysis, sampling effects;
+- :mod:`ndclab.nonlinear`: absolute stability, describing functions, loop shaping, NDC;
+- :mod:`ndclab.obrien2019`: the paper's surrogate plant, compensators and sectors (data);
+- :mod:`ndclab.course`: answer checks, editions, widgets, reproduction tables, build tools.
+
+The few names a lab's first cells use are also here: ``ndl.Rig``, ``ndl.PID``, ``ndl.step``...
 """
 
-from ndclab import (
-    absstab,
-    analysis,
-    check,
-    controllers,
-    design,
-    ecp205,
-    frf,
-    ident,
-    loopshape,
-    ndc,
-    ndcsim,
-    plots,
-    repro,
-    rig,
-    run,
-    sampling,
-    trajectory,
-    units,
-    voicecoil,
-    widgets,
-)
-from ndclab.absstab import (
-    CircleCriterionResult,
-    FiniteDomainResult,
-    PopovResult,
-    SisoCircleResult,
-    circle_criterion,
-    circle_criterion_mimo,
-    finite_domain,
-    popov_criterion,
-    sector_from_saturation,
-)
-from ndclab.analysis import (
-    SineFit,
-    closed_loop_poles,
-    disturbance_closed_loop,
-    inertia_sensitivity,
-    loop_margins,
-    sine_fit,
-    state_feedback_closed_loop,
-    state_feedback_open_loop,
-    static_stiffness,
-)
-from ndclab.charloci import characteristic_loci, count_encirclements, generalized_nyquist
-from ndclab.controllers import PID, Callback, GeneralForm, OpenLoop, StateFeedback
-from ndclab.course import LABS, Lab, course_table, plot_course_map
-from ndclab.descfcn import (
-    GainTableNonlinearity,
-    LimitCycleResult,
-    deadzone_df,
-    predict_limit_cycles,
-    relay_hysteresis_df,
-    saturation_df,
-)
-from ndclab.design import (
-    ControlLaw,
-    lqr_family,
-    pd_gains,
-    pd_natural_frequency,
-    pole_placement,
-    rate_feedback_notch,
-)
-from ndclab.ecp205 import PlantParams, khw_nominal, manual_plant, plant_ss, plant_tf_modal
-from ndclab.edition import instructor_edition, student_edition, write_edition
-from ndclab.frf import FrfEstimate, TfFit, antiresonance_hz, estimate_frf, fit_tf, sweep_frf
-from ndclab.ident import (
-    FreeResponse,
-    free_response,
-    jck_from_free_oscillation,
-    khw_from_acceleration,
-    log_decrement,
-    modal_free_decay,
-    spin_down,
-    two_disk_params,
-)
-from ndclab.loopshape import loop_report, nyquist_stable_controller, plot_nichols
-from ndclab.ndc import (
-    GDNDC,
-    GINDC,
-    PLR,
-    PLRQC,
-    LinearLoop,
-    design_gdndc,
-    design_gindc,
-    design_plr,
-    design_plrqc,
-    design_u3ndc,
-    paper_sector,
-    surrogate_cas,
-)
-from ndclab.ndcsim import detect_limit_cycle, spectral_feedback_db
-from ndclab.plots import plot_bode, plot_poles_hz, plot_sweep, plot_time, plot_trajectory
-from ndclab.repro import ReproTable
-from ndclab.rig import Disturbance, Imperfections, Rig, SafetyLimits, UnstableDesignWarning
-from ndclab.run import Abort, Run, read_ecp_export
-from ndclab.sampling import sampling_phase_lag_deg, ts_max
-from ndclab.stabplots import (
-    plot_characteristic_loci,
-    plot_circle,
-    plot_min_eigenvalue,
-    plot_popov,
-)
-from ndclab.trajectory import Trajectory, dwell, impulse, ramp, sine, step, sweep
-from ndclab.units import COUNTS_PER_REV, counts_to_deg, counts_to_rad, deg_to_counts, rad_to_counts
-from ndclab.voicecoil import (
-    InputDomains,
-    Mechanism,
-    identify_at_rms,
-    modulus_shape,
-    surrogate_plant,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "__version__",
-    "Abort",
-    "absstab",
-    "analysis",
-    "antiresonance_hz",
-    "Callback",
-    "characteristic_loci",
-    "check",
-    "circle_criterion",
-    "circle_criterion_mimo",
-    "CircleCriterionResult",
-    "closed_loop_poles",
-    "ControlLaw",
-    "controllers",
-    "count_encirclements",
-    "COUNTS_PER_REV",
-    "counts_to_deg",
-    "counts_to_rad",
-    "course_table",
-    "deadzone_df",
-    "deg_to_counts",
-    "design",
-    "design_gdndc",
-    "design_gindc",
-    "design_plr",
-    "design_plrqc",
-    "design_u3ndc",
-    "detect_limit_cycle",
-    "Disturbance",
-    "disturbance_closed_loop",
-    "dwell",
-    "ecp205",
-    "estimate_frf",
-    "finite_domain",
-    "FiniteDomainResult",
-    "fit_tf",
-    "free_response",
-    "FreeResponse",
-    "frf",
-    "FrfEstimate",
-    "GainTableNonlinearity",
-    "GDNDC",
-    "GeneralForm",
-    "generalized_nyquist",
-    "GINDC",
-    "ident",
-    "identify_at_rms",
-    "Imperfections",
-    "impulse",
-    "inertia_sensitivity",
-    "InputDomains",
-    "instructor_edition",
-    "jck_from_free_oscillation",
-    "khw_from_acceleration",
-    "khw_nominal",
-    "Lab",
-    "LABS",
-    "LimitCycleResult",
-    "LinearLoop",
-    "log_decrement",
-    "loop_margins",
-    "loop_report",
-    "loopshape",
-    "lqr_family",
-    "manual_plant",
-    "Mechanism",
-    "modal_free_decay",
-    "modulus_shape",
-    "ndc",
-    "ndcsim",
-    "nyquist_stable_controller",
-    "OpenLoop",
-    "paper_sector",
-    "pd_gains",
-    "pd_natural_frequency",
-    "PID",
-    "plant_ss",
-    "plant_tf_modal",
-    "PlantParams",
-    "plot_bode",
-    "plot_characteristic_loci",
-    "plot_circle",
-    "plot_course_map",
-    "plot_min_eigenvalue",
-    "plot_nichols",
-    "plot_poles_hz",
-    "plot_popov",
-    "plot_sweep",
-    "plot_time",
-    "plot_trajectory",
-    "plots",
-    "PLR",
-    "PLRQC",
-    "pole_placement",
-    "popov_criterion",
-    "PopovResult",
-    "predict_limit_cycles",
-    "rad_to_counts",
-    "ramp",
-    "rate_feedback_notch",
-    "read_ecp_export",
-    "relay_hysteresis_df",
-    "repro",
-    "ReproTable",
-    "Rig",
-    "rig",
-    "Run",
-    "run",
-    "SafetyLimits",
-    "sampling",
-    "sampling_phase_lag_deg",
-    "saturation_df",
-    "sector_from_saturation",
-    "sine",
-    "sine_fit",
-    "SineFit",
-    "SisoCircleResult",
-    "spectral_feedback_db",
-    "spin_down",
-    "state_feedback_closed_loop",
-    "state_feedback_open_loop",
-    "StateFeedback",
-    "static_stiffness",
-    "step",
-    "student_edition",
-    "surrogate_cas",
-    "surrogate_plant",
-    "sweep",
-    "sweep_frf",
-    "TfFit",
-    "Trajectory",
-    "trajectory",
-    "ts_max",
-    "two_disk_params",
-    "units",
-    "UnstableDesignWarning",
-    "voicecoil",
-    "widgets",
-    "write_edition",
-]
+_SUBPACKAGES = ("rig", "linear", "nonlinear", "obrien2019", "course")
+
+#: name -> module that defines it (imported on first access)
+_NAMES = {
+    "Rig": "ndclab.rig.apparatus",
+    "Imperfections": "ndclab.rig.apparatus",
+    "Disturbance": "ndclab.rig.apparatus",
+    "SafetyLimits": "ndclab.rig.apparatus",
+    "Run": "ndclab.rig.run",
+    "read_ecp_export": "ndclab.rig.run",
+    "PID": "ndclab.rig.controllers",
+    "GeneralForm": "ndclab.rig.controllers",
+    "StateFeedback": "ndclab.rig.controllers",
+    "OpenLoop": "ndclab.rig.controllers",
+    "Callback": "ndclab.rig.controllers",
+    "step": "ndclab.rig.trajectory",
+    "ramp": "ndclab.rig.trajectory",
+    "sine": "ndclab.rig.trajectory",
+    "sweep": "ndclab.rig.trajectory",
+    "dwell": "ndclab.rig.trajectory",
+    "impulse": "ndclab.rig.trajectory",
+    "PlantParams": "ndclab.rig.ecp205",
+    "manual_plant": "ndclab.rig.ecp205",
+    "khw_nominal": "ndclab.rig.ecp205",
+    "check": "ndclab.course",
+}
+
+__all__ = ["__version__", *_SUBPACKAGES, *_NAMES]
+
+if TYPE_CHECKING:  # pragma: no cover - for static analysers only
+    from ndclab import course, linear, nonlinear, obrien2019, rig  # noqa: F401
+    from ndclab.course import check  # noqa: F401
+    from ndclab.rig.apparatus import Disturbance, Imperfections, Rig, SafetyLimits  # noqa: F401
+    from ndclab.rig.controllers import (  # noqa: F401
+        PID,
+        Callback,
+        GeneralForm,
+        OpenLoop,
+        StateFeedback,
+    )
+    from ndclab.rig.ecp205 import PlantParams, khw_nominal, manual_plant  # noqa: F401
+    from ndclab.rig.run import Run, read_ecp_export  # noqa: F401
+    from ndclab.rig.trajectory import dwell, impulse, ramp, sine, step, sweep  # noqa: F401
+
+
+def __getattr__(name: str) -> Any:
+    """Import a subpackage or a top-level name on first access (PEP 562)."""
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f"ndclab.{name}")
+    if name in _NAMES:
+        value = getattr(importlib.import_module(_NAMES[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'ndclab' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    """The public names, for tab completion."""
+    return sorted(__all__)

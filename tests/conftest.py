@@ -13,7 +13,7 @@ LIMS4 = [0.014, 0.012, 0.005, 0.003]  # O'Brien & O'Brien 2019 §6.7
 @pytest.fixture(scope="session")
 def ndc_loop():
     """A small NDC stand-in: 3rd-order plant, lag-lead C (stable C P loop), shallow CAS."""
-    from ndclab import ndc
+    from ndclab.nonlinear import architectures as ndc
 
     s = ct.tf("s")
     hz = 2 * np.pi

@@ -1,4 +1,4 @@
-"""Tests for ndclab.absstab, ndclab.charloci and ndclab.stabplots (independent cases)."""
+"""Tests for nonlinear.absstab, .charloci and .stabplots (independent cases)."""
 
 import control as ct
 import matplotlib
@@ -9,21 +9,21 @@ from scipy.optimize import brentq
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ndclab import stabplots  # noqa: E402
-from ndclab.absstab import (  # noqa: E402
+from ndclab.nonlinear import stabplots  # noqa: E402
+from ndclab.nonlinear.absstab import (  # noqa: E402
     circle_criterion,
     circle_criterion_mimo,
     finite_domain,
     popov_criterion,
     sector_from_saturation,
 )
-from ndclab.charloci import (  # noqa: E402
-    _track,
+from ndclab.nonlinear.charloci import (  # noqa: E402
     characteristic_loci,
     count_encirclements,
     minimal_realization,
+    track_loci,
 )
-from ndclab.descfcn import (  # noqa: E402
+from ndclab.nonlinear.descfcn import (  # noqa: E402
     DeadZoneNonlinearity,
     deadzone_df,
     predict_limit_cycles,
@@ -256,7 +256,7 @@ def test_track_recovers_shuffled_branches():
     branches = np.stack([np.exp(2j * np.pi * t), 0.5 * np.exp(-2j * np.pi * t), 2 + t], axis=1)
     shuffled = np.array([row[rng.permutation(3)] for row in branches])
     shuffled[0] = branches[0]
-    np.testing.assert_allclose(_track(shuffled), branches, atol=1e-15)
+    np.testing.assert_allclose(track_loci(shuffled), branches, atol=1e-15)
 
 
 def test_minimal_realization_drops_hidden_modes():

@@ -1,4 +1,4 @@
-"""Tests for ndclab.analysis: margins, static stiffness, sensitivity, sine fit (§6.2i-6.10i)."""
+"""Tests for linear.analysis: margins, static stiffness, sensitivity, sine fit (§6.2i-6.10i)."""
 
 import math
 
@@ -6,7 +6,7 @@ import control
 import numpy as np
 import pytest
 
-from ndclab.analysis import (
+from ndclab.linear.analysis import (
     closed_loop_poles,
     closed_loop_response,
     compare_loops,
@@ -16,8 +16,14 @@ from ndclab.analysis import (
     sine_fit,
     static_stiffness,
 )
-from ndclab.design import ControlLaw, lqr_family, pd_gains, pole_placement, rate_feedback_notch
-from ndclab.ecp205 import KE, manual_plant, plant_matrices
+from ndclab.linear.design import (
+    ControlLaw,
+    lqr_family,
+    pd_gains,
+    pole_placement,
+    rate_feedback_notch,
+)
+from ndclab.rig.ecp205 import KE, manual_plant, plant_matrices
 
 P1, P2 = manual_plant(1), manual_plant(2)
 K_67 = [0.717, 0.0294, 0.283, 0.0847]  # ECP manual §6.7i, Eq. 6.7-1i
@@ -51,9 +57,9 @@ def test_margins_manual_pd_and_lqr():
         np.testing.assert_allclose(2 * math.pi * m.gain_crossover_hz, wc, rtol=0.01)
     # ECP manual §6.7i answer B: GM 10 dB (a gain-reduction margin: the loop must stay above
     # 0 dB at the second -180 deg crossing), PM 55 deg. Ours: -9.7 dB and 60 deg.
-    from ndclab.design import _plant_tfs
+    from ndclab.linear.design import plant_tfs
 
-    (N1, N2), D = _plant_tfs(P2)
+    (N1, N2), D = plant_tfs(P2)
     K = K_67
     L = control.tf(np.polyadd(np.polymul([K[1], K[0]], N1), np.polymul([K[3], K[2]], N2)), D)
     m = loop_margins(L)
@@ -257,10 +263,10 @@ def test_result_plots_draw_on_given_axes():
 # ---------------------------------------------------------------- state-feedback loops (§6.7i)
 def test_state_feedback_open_loop_equals_polynomial_form():
     # Eq. 6.7-3i: L = khw (N1 (K1 + K2 s) + N2 (K3 + K4 s)) / D, compared on a frequency grid
-    from ndclab.analysis import state_feedback_open_loop
-    from ndclab.design import _plant_tfs
+    from ndclab.linear.analysis import state_feedback_open_loop
+    from ndclab.linear.design import plant_tfs
 
-    (N1, N2), D = _plant_tfs(P2)
+    (N1, N2), D = plant_tfs(P2)
     K = K_67
     num = np.polyadd(np.polymul([K[1], K[0]], N1), np.polymul([K[3], K[2]], N2))
     s = 2j * np.pi * np.logspace(-1, 2, 50)
@@ -274,7 +280,7 @@ def test_state_feedback_open_loop_equals_polynomial_form():
 
 
 def test_state_feedback_closed_loop_poles_dc_and_frequency_response():
-    from ndclab.analysis import state_feedback_closed_loop
+    from ndclab.linear.analysis import state_feedback_closed_loop
 
     fam = lqr_family(P2, np.diag([0, 0, 1.0, 0]), [10.0, 1.0, 0.1])
     for i in range(3):
@@ -293,7 +299,7 @@ def test_state_feedback_closed_loop_poles_dc_and_frequency_response():
 
 
 def test_state_feedback_loop_errors():
-    from ndclab.analysis import state_feedback_closed_loop, state_feedback_open_loop
+    from ndclab.linear.analysis import state_feedback_closed_loop, state_feedback_open_loop
 
     with pytest.raises(ValueError, match="state-feedback gains"):
         state_feedback_open_loop(P2, [1.0, 0.1])
@@ -373,7 +379,7 @@ def test_sine_fit_errors():
 
 # ---------------------------------------------------------------- disturbance closed loop
 def test_disturbance_closed_loop_rigid_body_closed_form():
-    from ndclab.analysis import disturbance_closed_loop
+    from ndclab.linear.analysis import disturbance_closed_loop
 
     # theta/Td = KE / (J s^2 + (c + khw kd) s + khw kp) counts per N·m for a PD on J1
     kp, kd = 0.1, 0.016
@@ -385,7 +391,7 @@ def test_disturbance_closed_loop_rigid_body_closed_form():
 
 
 def test_disturbance_closed_loop_matches_frequency_domain_solve():
-    from ndclab.analysis import _eval, _plant_fr, disturbance_closed_loop
+    from ndclab.linear.analysis import _eval, _plant_fr, disturbance_closed_loop
 
     # independent route: theta = (I + Gu Cy^T)^-1 Gt e_disk at each frequency
     laws = [rate_feedback_notch(P2).law(), pole_placement(P2).law(),
@@ -404,7 +410,7 @@ def test_disturbance_closed_loop_matches_frequency_domain_solve():
 
 
 def test_disturbance_closed_loop_invariants():
-    from ndclab.analysis import disturbance_closed_loop
+    from ndclab.linear.analysis import disturbance_closed_loop
 
     # DC gain = KE / static stiffness (closed form of static_stiffness)
     law = pole_placement(P2).law()
@@ -427,7 +433,7 @@ def test_disturbance_closed_loop_invariants():
 
 
 def test_disturbance_closed_loop_errors():
-    from ndclab.analysis import disturbance_closed_loop
+    from ndclab.linear.analysis import disturbance_closed_loop
 
     with pytest.raises(ValueError, match="disk=3 must be a disk number"):
         disturbance_closed_loop(P2, K_67, 3)
@@ -443,7 +449,7 @@ def test_disturbance_closed_loop_errors():
 
 
 def test_sustained_oscillation():
-    from ndclab.analysis import sustained_oscillation
+    from ndclab.linear.analysis import sustained_oscillation
 
     t = np.arange(0, 8, 1e-3)
     grow = 100 * np.exp(0.1 * t) * np.sin(2 * np.pi * 3 * t)

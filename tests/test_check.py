@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from ndclab import check
-from ndclab.rig import Rig
+from ndclab.course import check
+from ndclab.rig.apparatus import Rig
 
 
 def _unit_with_khw_off(min_rel: float) -> int:

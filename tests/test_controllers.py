@@ -1,11 +1,11 @@
-"""Tests for ndclab.controllers: the compiled arrays implement the ECP control laws."""
+"""Tests for ndclab.rig.controllers: the compiled arrays implement the ECP control laws."""
 
 import control
 import numpy as np
 import pytest
 import scipy.signal
 
-from ndclab.controllers import (
+from ndclab.rig.controllers import (
     PID,
     Callback,
     GeneralForm,
@@ -13,7 +13,7 @@ from ndclab.controllers import (
     StateFeedback,
     general_form_from_continuous,
 )
-from ndclab.ecp205 import KC, KS
+from ndclab.rig.ecp205 import KC, KS
 
 TS = 0.000884
 

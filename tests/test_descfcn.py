@@ -1,10 +1,10 @@
-"""Tests of ndclab.descfcn.GainTableNonlinearity."""
+"""Tests of ndclab.nonlinear.descfcn.GainTableNonlinearity."""
 
 import control as ct
 import numpy as np
 import pytest
 
-from ndclab.descfcn import GainTableNonlinearity, predict_limit_cycles
+from ndclab.nonlinear.descfcn import GainTableNonlinearity, predict_limit_cycles
 
 
 def test_gain_table_interpolates_in_log_amplitude():

@@ -1,12 +1,11 @@
-"""Tests for ndclab.design: PD, disturbance TFs, notch (A.2i), pole placement (A.3i), LQR (A.4i)."""
+"""Tests for linear.design: PD, disturbance TFs, notch (A.2i), pole placement (A.3i), LQR (A.4i)."""
 
 import control
 import numpy as np
 import pytest
 
-from ndclab.analysis import loop_margins
-from ndclab.controllers import PID, StateFeedback
-from ndclab.design import (
+from ndclab.linear.analysis import loop_margins
+from ndclab.linear.design import (
     ControlLaw,
     disturbance_tfs,
     lead_lag,
@@ -17,8 +16,9 @@ from ndclab.design import (
     rate_feedback_notch,
     sylvester_matrix,
 )
-from ndclab.ecp205 import manual_plant, plant_matrices
-from ndclab.sampling import sampled_loop_radius
+from ndclab.linear.sampling import sampled_loop_radius
+from ndclab.rig.controllers import PID, StateFeedback
+from ndclab.rig.ecp205 import manual_plant, plant_matrices
 
 TS = 0.000884
 P1, P2 = manual_plant(1), manual_plant(2)
@@ -211,7 +211,7 @@ def test_pole_placement_rig_law():
     d = pole_placement(P2)
     assert sampled_loop_radius(P2, d.law(), TS) < 1.0
     # the rig law's closed loop equals full_loop()
-    from ndclab.analysis import closed_loop_response
+    from ndclab.linear.analysis import closed_loop_response
 
     w = np.array([1.0, 10.0, 50.0])
     np.testing.assert_allclose(closed_loop_response(P2, d.law(), w, 2), d.full_loop()(1j * w),

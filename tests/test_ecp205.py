@@ -1,4 +1,4 @@
-"""Tests for ndclab.ecp205: parameters, A.1i state-space form, modal transfer functions."""
+"""Tests for ndclab.rig.ecp205: parameters, A.1i state-space form, modal transfer functions."""
 
 from dataclasses import replace
 
@@ -6,8 +6,8 @@ import control
 import numpy as np
 import pytest
 
-from ndclab import ecp205
-from ndclab.ecp205 import PlantParams, manual_plant, plant_ss, plant_tf_modal
+from ndclab.rig import ecp205
+from ndclab.rig.ecp205 import PlantParams, manual_plant, plant_ss, plant_tf_modal
 
 
 def test_hardware_gain_matches_manual():

@@ -5,8 +5,8 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from ndclab.edition import instructor_edition, solution_texts, student_edition, write_edition
-from ndclab.tools.check_site import external_assets, missing_lab_pages, solution_leaks
+from ndclab.course.build.check_site import external_assets, missing_lab_pages, solution_leaks
+from ndclab.course.edition import instructor_edition, solution_texts, student_edition, write_edition
 
 SECRET = "The secret worked answer is kp = 0.1234 for this unit."
 
@@ -76,9 +76,9 @@ def test_site_checks_find_external_assets_missing_pages_and_leaks(tmp_path):
 def test_student_stub_keeps_the_announced_answer_checks():
     nb = nbformat.v4.new_notebook()
     sol = nbformat.v4.new_code_cell(
-        "kp, kd = 0.1, 0.016\n# check: print(ndc.check.pd_gains(kp, kd, wn_hz=2.0, zeta=1.0))")
+        "kp, kd = 0.1, 0.016\n# check: print(ndl.check.pd_gains(kp, kd, wn_hz=2.0, zeta=1.0))")
     sol.metadata["tags"] = ["solution"]
     nb.cells.append(sol)
     stub = student_edition(nb).cells[0].source
-    assert "# print(ndc.check.pd_gains(kp, kd, wn_hz=2.0, zeta=1.0))" in stub
+    assert "# print(ndl.check.pd_gains(kp, kd, wn_hz=2.0, zeta=1.0))" in stub
     assert "0.016\n" not in stub.split("check them")[0]

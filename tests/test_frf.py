@@ -1,11 +1,11 @@
-"""Tests for ndclab.frf: H1 estimation, sweep FRF, rational fit."""
+"""Tests for ndclab.linear.frf: H1 estimation, sweep FRF, rational fit."""
 
 import control
 import numpy as np
 import pytest
 from scipy import signal
 
-from ndclab.frf import FrfEstimate, antiresonance_hz, estimate_frf, fit_tf, sweep_frf
+from ndclab.linear.frf import FrfEstimate, antiresonance_hz, estimate_frf, fit_tf, sweep_frf
 
 # ECP manual §6.1i Question B / Appendix A.1i: Plant #2 parameters.
 J1, J2, C1, C2, K1, KHW = 0.0108, 0.0103, 0.007, 0.001, 1.37, 17.4

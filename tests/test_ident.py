@@ -1,10 +1,10 @@
-"""Tests for ndclab.ident: free response, J/c/k, khw, modal method, spin-down."""
+"""Tests for ndclab.linear.ident: free response, J/c/k, khw, modal method, spin-down."""
 
 import control
 import numpy as np
 import pytest
 
-from ndclab import ident
+from ndclab.linear import ident
 
 # ECP manual §6.1i, 4 brass weights at 9 cm: Jw = 0.016825 kg·m² (exact for nominal values).
 JW = 0.016825

@@ -1,12 +1,13 @@
-"""Tests of ndclab.loopshape: builders against closed forms, the §6.4 C(s) loop properties."""
+"""Tests of nonlinear.loopshape: builders against closed forms, the §6.4 C(s) loop properties."""
 
 import control
 import matplotlib
 import numpy as np
 import pytest
 
-from ndclab import loopshape as ls
-from ndclab.voicecoil import surrogate_plant
+from ndclab.nonlinear import loopshape as ls
+from ndclab.obrien2019 import paper
+from ndclab.obrien2019.voicecoil import surrogate_plant
 
 matplotlib.use("Agg")
 
@@ -129,7 +130,7 @@ def test_measurement_errors():
 @pytest.fixture(scope="module")
 def loop():
     P = surrogate_plant()
-    C = ls.nyquist_stable_controller(P)
+    C = paper.nyquist_stable_controller(P)
     return P, C, control.series(C, P)
 
 
@@ -181,11 +182,11 @@ def test_high_frequency_modes_gain_stabilised(loop):
 def test_controller_errors(loop):
     P = loop[0]
     with pytest.raises(TypeError, match="design"):
-        ls.nyquist_stable_controller(P, design={"zeta_a": 0.5})
+        paper.nyquist_stable_controller(P, design={"zeta_a": 0.5})
     with pytest.raises(ValueError, match="zeta"):
-        ls.nyquist_stable_controller(P, design=ls.NscDesign(zeta_b=0.0))
+        paper.nyquist_stable_controller(P, design=paper.NscDesign(zeta_b=0.0))
     with pytest.raises(ValueError, match="SISO"):
-        ls.nyquist_stable_controller(control.ss(-np.eye(2), np.eye(2), np.eye(2), 0))
+        paper.nyquist_stable_controller(control.ss(-np.eye(2), np.eye(2), np.eye(2), 0))
 
 
 def test_plot_nichols_uses_given_axes(loop):

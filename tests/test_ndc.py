@@ -1,11 +1,13 @@
-"""Tests for ndclab.ndc: NDC architectures, designers, Teq(s) and sectors."""
+"""Tests for ndclab.nonlinear.architectures: NDC architectures, designers, Teq(s) and sectors."""
 
 import control as ct
 import numpy as np
 import pytest
 
-from ndclab import ndc
-from ndclab.ndc import U3NDC, U1Path
+from ndclab.nonlinear import architectures as ndc
+from ndclab.nonlinear import lti
+from ndclab.nonlinear.architectures import U3NDC, U1Path
+from ndclab.obrien2019 import paper
 
 s = ct.tf("s")
 W = np.logspace(-1, 4, 60)  # rad/s
@@ -56,7 +58,7 @@ def test_teq_realisation_is_minimal(ndc_loop):
     Wo = sla.solve_continuous_lyapunov(T.A.T, -T.C.T @ T.C)
     hsv = np.sqrt(np.abs(np.linalg.eigvals(Wc @ Wo)))
     assert hsv.min() > 1e-9 * hsv.max()
-    assert ndc.minimal_realization(T).nstates == T.nstates
+    assert lti.minimal_realization(T).nstates == T.nstates
 
 
 @pytest.mark.parametrize("gains", [[1, 1, 1, 1, 1, 1], [0.3, 0.9, 0.5, 0.0, 1.0, 0.7]])
@@ -121,17 +123,17 @@ def test_linear_loop_teq(ndc_loop):
 
 def test_paper_sectors_and_finite_domains():
     # paper §6.6.1: Sector 1, domain 0.0055/0.9 = 0.0061 (about 3 % of +-0.2 V)
-    s1 = ndc.paper_sector(1)
+    s1 = paper.paper_sector(1)
     np.testing.assert_allclose(np.diag(s1.Kmin), [0, 0.9, 0.9999])
     np.testing.assert_allclose(np.diag(s1.Kmax), [0.33, 1, 1])
     np.testing.assert_allclose(s1.finite_domain([0.0055, 0.2]), 0.0055 / 0.9, rtol=1e-12)
     np.testing.assert_allclose(s1.finite_domain([0.0055, 0.2]) / 0.2, 0.03, atol=0.001)
     # §6.6.2: Sector 2 covers the actuator range 0.0055/0.0275 = 0.2
-    s2 = ndc.paper_sector(2)
+    s2 = paper.paper_sector(2)
     np.testing.assert_allclose(np.diag(s2.Kmax), 1.0)
     np.testing.assert_allclose(s2.finite_domain([0.0055, 0.2]), 0.2, rtol=1e-9)
     # §6.7.1: Sector 3, domain 0.003/0.84 = 0.00357 (about 2 %)
-    s3 = ndc.paper_sector(3)
+    s3 = paper.paper_sector(3)
     np.testing.assert_allclose(np.diag(s3.Kmin), [0, 0.999, 0.95, 0.9, 0.84, 0.999])
     d3 = s3.finite_domain(LIMS4 + [0.2])
     np.testing.assert_allclose(d3, 0.003 / 0.84, rtol=1e-12)
@@ -147,11 +149,11 @@ def test_sector_for_domain(ndc_loop):
 
 
 def test_siso_ratio_reflects_rhp_and_rolls_off():
-    R = ndc.siso_ratio(1 / (s + 1), (1 - s / 10) / (s + 1) ** 2)  # pole at s = +10 reflected
+    R = lti.siso_ratio(1 / (s + 1), (1 - s / 10) / (s + 1) ** 2)  # pole at s = +10 reflected
     assert np.all(R.poles().real < 0)
     np.testing.assert_allclose(np.abs(fr(R)), np.abs(fr(ct.ss((s + 1) / (1 - s / 10)))),
                                rtol=1e-8)
-    R2 = ndc.siso_ratio(1 / (s + 1), 1 / (s + 1) ** 2, roll_off_hz=1000)  # s + 1, improper
+    R2 = lti.siso_ratio(1 / (s + 1), 1 / (s + 1) ** 2, roll_off_hz=1000)  # s + 1, improper
     np.testing.assert_allclose(fr(R2, np.array([1.0])), (1 + 1j) / (1 + 1j / _hz(1000)), rtol=1e-9)
     assert R2.nstates == 1
 
@@ -186,13 +188,13 @@ def test_error_paths(ndc_loop):
     with pytest.raises(ValueError, match="gains has shape"):
         ndc_loop["gd"].loop_transmission(P, [1, 1])
     with pytest.raises(ValueError, match="number=4"):
-        ndc.paper_sector(4)
+        paper.paper_sector(4)
     with pytest.raises(ValueError, match="positive definite"):
         ndc.Sector(np.eye(2), np.eye(2))
     with pytest.raises(ValueError, match="u_max=0"):
         ndc_loop["gd"].sector_for_domain(0)
     with pytest.raises(ValueError, match="roll_off_hz"):
-        ndc.siso_ratio(P, P, roll_off_hz=-1)
+        lti.siso_ratio(P, P, roll_off_hz=-1)
     with pytest.raises(ValueError, match="continuous-time"):
         ndc.U1Path(ct.c2d(P, 0.001), 0.01)
 
@@ -200,11 +202,11 @@ def test_error_paths(ndc_loop):
 # ----------------------------------------------------------------------------- surrogate
 @pytest.fixture(scope="module")
 def surrogate():
-    from ndclab import loopshape, voicecoil
+    from ndclab.obrien2019 import voicecoil
 
     P = voicecoil.surrogate_plant()
-    C = loopshape.nyquist_stable_controller(P)
-    CAS = ndc.surrogate_cas(P)
+    C = paper.nyquist_stable_controller(P)
+    CAS = paper.surrogate_cas(P)
     gd = ndc.design_gdndc(P, C, CAS)
     # U1 models: gain shifts of P, as voicecoil.DiminishingModels fits them (§6.5)
     models = [g * P for g in (0.8, 0.6, 0.45)]
@@ -213,9 +215,9 @@ def surrogate():
 
 
 def _circle(arch, P, number):
-    from ndclab.absstab import circle_criterion_mimo
+    from ndclab.nonlinear.absstab import circle_criterion_mimo
 
-    sec = ndc.paper_sector(number)
+    sec = paper.paper_sector(number)
     return circle_criterion_mimo(arch.teq(P), sec.Kmin, sec.Kmax)
 
 
@@ -249,10 +251,10 @@ def test_surrogate_gdndc_sector2(surrogate):
 def test_surrogate_sector2_needs_the_18hz_cas_pair(surrogate):
     """With the CAS pole pair cancelling the 15 Hz zeros of C exactly, N11 leads C P by about
     68 deg at the lower -180 deg crossing and Sector 2 fails there (near 16 Hz)."""
-    from ndclab.loopshape import NscDesign
+    from ndclab.obrien2019.paper import NscDesign
 
     P, C, d = surrogate["P"], surrogate["C"], NscDesign()
-    cas = ndc.surrogate_cas(P, pair_hz=d.zeros_a_hz, pair_zeta=d.zeta_za)
+    cas = paper.surrogate_cas(P, pair_hz=d.zeros_a_hz, pair_zeta=d.zeta_za)
     r = _circle(ndc.design_gdndc(P, C, cas), P, 2)
     assert not r.passed and r.min_eig_value < -5
     np.testing.assert_allclose(r.omega_min_eig / (2 * np.pi), 16.0, atol=1.0)
@@ -261,8 +263,8 @@ def test_surrogate_sector2_needs_the_18hz_cas_pair(surrogate):
 
 def test_surrogate_cas_errors(surrogate):
     with pytest.raises(ValueError, match="pair_hz=-1 must be positive"):
-        ndc.surrogate_cas(surrogate["P"], pair_hz=-1)
+        paper.surrogate_cas(surrogate["P"], pair_hz=-1)
     with pytest.raises(ValueError, match="pair_zeta=1.5 must be in"):
-        ndc.surrogate_cas(surrogate["P"], pair_zeta=1.5)
+        paper.surrogate_cas(surrogate["P"], pair_zeta=1.5)
     with pytest.raises(ValueError, match="pole_hz=0 must be positive"):
-        ndc.surrogate_cas(surrogate["P"], pole_hz=0)
+        paper.surrogate_cas(surrogate["P"], pole_hz=0)

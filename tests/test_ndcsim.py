@@ -1,12 +1,14 @@
-"""Tests for ndclab.ndcsim: the sampled NDC loop, its python-control reference, limit cycles."""
+"""Tests for nonlinear.ndcsim: the sampled NDC loop, its python-control reference, limit cycles."""
 
 import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from ndclab import ndc, ndcsim
-from ndclab.ndc import U3NDC, U1Path
+from ndclab.nonlinear import architectures as ndc
+from ndclab.nonlinear import ndcsim
+from ndclab.nonlinear.architectures import U3NDC, U1Path
+from ndclab.obrien2019 import paper
 
 s = ct.tf("s")
 LIMS4 = [0.014, 0.012, 0.005, 0.003]
@@ -181,13 +183,14 @@ def test_surrogate_mechanism_limit_cycles():
     """Nonlinear mechanism: the linear Nyquist-stable loop limit-cycles at Level 0 (U1) and
     Level 4 (saturation); the GDNDC (U1 + U3 NDC) does not (paper §6.4: "The controller
     oscillates in saturation (U3) and in response to low disturbance power (U1)")."""
-    from ndclab import loopshape, voicecoil
+    from ndclab.obrien2019 import voicecoil
 
     P = voicecoil.surrogate_plant()
-    C = loopshape.nyquist_stable_controller(P)
-    gd = ndc.design_gdndc(P, C, ndc.surrogate_cas(P))
+    C = paper.nyquist_stable_controller(P)
+    gd = ndc.design_gdndc(P, C, paper.surrogate_cas(P))
     archs = {"linear": ndc.LinearLoop(C), "GDNDC": gd}
-    out = ndcsim.simulate_batch(archs, voicecoil.Mechanism(), levels=(0, 4), by_level=True,
+    out = ndcsim.simulate_batch(archs, voicecoil.Mechanism(),
+                              levels=voicecoil.disturbance_levels((0, 4)),
                                 rng=1, duration_s=8.0)
     for lev in (0, 4):
         assert out[("linear", lev)].limit_cycle() is not None, lev
@@ -221,11 +224,11 @@ def test_spectral_feedback_db_matches_one_plus_loop_gain():
 
 # ----------------------------------------------------------------------------- bank forms
 def _surrogate_plrqc():
-    from ndclab import loopshape, voicecoil
+    from ndclab.obrien2019 import voicecoil
 
     P = voicecoil.surrogate_plant()
-    C = loopshape.nyquist_stable_controller(P)
-    CAS = ndc.surrogate_cas(P)
+    C = paper.nyquist_stable_controller(P)
+    CAS = paper.surrogate_cas(P)
     models = [g * P for g in (0.8, 0.6, 0.45)]
     return ndc.design_plrqc(P, C, models, LIMS4, quiescent=CAS, u3=ndc.design_u3ndc(P, C, CAS))
 
@@ -237,7 +240,7 @@ def test_sparse_realization_balances_interconnected_tndc3():
     only through 1 + TNDC3 and the sum at u, so the error is measured against 1 + |TNDC3|;
     1e-6 is the size of c2d's own error here (7e-7 against the exact bilinear substitution
     into the continuous formula, at 9 Hz); measured 3e-8."""
-    from ndclab._lti import sparse_realization
+    from ndclab.nonlinear.lti import sparse_realization
 
     T3 = ct.c2d(_surrogate_plrqc().u3.TNDC3, 1 / FS, "tustin")
     A, B, C = np.asarray(T3.A), np.asarray(T3.B)[:, 0], np.asarray(T3.C)[0]
@@ -255,7 +258,7 @@ def test_sparse_realization_balances_interconnected_tndc3():
 def test_fast_modal_bank_matches_reference_on_surrogate():
     """Surrogate PLRQC (TNDC3 28 states): every block modal, the tridiagonal kernel path; it
     equals python-control's loop built from plain Tustin realisations (bench: 1e-9)."""
-    from ndclab import voicecoil
+    from ndclab.obrien2019 import voicecoil
 
     q = _surrogate_plrqc()
     bank = ndcsim.discretize_bank(q, FS)
@@ -287,7 +290,7 @@ def test_schur_fallback_bank_matches_reference():
 def test_algebraic_loop_solve_inverts_h(ndc_loop):
     """solve_u(v) is the exact inverse of the increasing piecewise-linear h, on every segment
     and beyond the outer breakpoints."""
-    from ndclab import _ndc_kernel as K
+    from ndclab.nonlinear import _ndc_kernel as K
 
     k = np.array([1.0, 0.9, 0.7, 1.0, 0.5, 0.8])
     bank = ndcsim.discretize_bank(ndc_loop["q"], FS, k)

@@ -11,7 +11,7 @@ import nbformat
 import pytest
 import yaml
 
-from ndclab.course import LABS
+from ndclab.course.coursemap import LABS
 
 ROOT = Path(__file__).resolve().parents[1]
 LAB_FILES = sorted((ROOT / "labs").glob("[0-9][0-9]_*.ipynb"))
@@ -92,7 +92,7 @@ def test_every_lab_is_in_the_course_map_and_the_book():
     files = {ch["file"] for part in toc["parts"] for ch in part["chapters"]}
     known = {lab.slug for lab in LABS}
     for path in LAB_FILES:
-        assert path.stem in known, f"{path.name} is missing from ndclab.course.LABS"
+        assert path.stem in known, f"{path.name} is missing from ndclab.course.coursemap.LABS"
         assert f"labs/{path.stem}" in files, f"{path.name} is missing from book/_toc.yml"
 
 

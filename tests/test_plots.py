@@ -1,13 +1,13 @@
-"""Tests for ndclab.plots: every function draws on the given Axes, returns it, labels units."""
+"""Tests for ndclab.rig.plots: every function draws on the given Axes, returns it, labels units."""
 
 import control
 import matplotlib.pyplot as plt  # the Agg backend is set in conftest.py
 import numpy as np
 import pytest
 
-from ndclab import plots
-from ndclab import trajectory as tj
-from ndclab.run import Run
+from ndclab.rig import plots
+from ndclab.rig import trajectory as tj
+from ndclab.rig.run import Run
 
 
 @pytest.fixture

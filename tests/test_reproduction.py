@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from ndclab.repro import COLUMNS, STATUSES, ReproTable, classify
+from ndclab.course.repro import COLUMNS, STATUSES, ReproTable, classify
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLES = sorted((ROOT / "data" / "reproduction").glob("lab*.csv"))
@@ -73,7 +73,7 @@ def test_every_source_lab_writes_its_table():
 
 
 def test_readme_summary_is_up_to_date():
-    from ndclab.tools.repro_report import load_tables, readme_block
+    from ndclab.course.build.repro_report import load_tables, readme_block
 
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     expected = readme_block(load_tables(ROOT / "data" / "reproduction"))

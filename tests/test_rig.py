@@ -1,4 +1,4 @@
-"""Tests for ndclab.rig: the virtual Model 205 against closed forms, invariants, python-control."""
+"""Tests for rig.apparatus: the virtual Model 205 vs closed forms, invariants, python-control."""
 
 import warnings
 from dataclasses import replace
@@ -6,9 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ndclab.controllers import PID, Callback, OpenLoop, StateFeedback
-from ndclab.ecp205 import KC, KE, brass_weight_inertia, manual_plant
-from ndclab.rig import (
+from ndclab.rig.apparatus import (
     DISTURBANCE_NM_PER_V,
     Disturbance,
     Imperfections,
@@ -17,7 +15,9 @@ from ndclab.rig import (
     UnstableDesignWarning,
     simulate_python_control,
 )
-from ndclab.trajectory import dwell, sine, step
+from ndclab.rig.controllers import PID, Callback, OpenLoop, StateFeedback
+from ndclab.rig.ecp205 import KC, KE, brass_weight_inertia, manual_plant
+from ndclab.rig.trajectory import dwell, sine, step
 
 IDEAL = Imperfections.ideal()
 K_LQR = [0.717, 0.0294, 0.283, 0.0847]  # ECP manual §6.7i, LQR gain for Plant #2
@@ -281,7 +281,7 @@ def test_bad_inputs():
     with pytest.raises(ValueError, match="servo_multiple"):
         Rig(servo_multiple=0)
     with pytest.raises(ValueError, match="kind"):
-        from ndclab.trajectory import Trajectory
+        from ndclab.rig.trajectory import Trajectory
 
         Trajectory(kind="zigzag", duration_s=1.0)
     rig = Rig(config=2)

@@ -1,4 +1,4 @@
-"""Tests for ndclab.run: Run validation, CSV round trip, the ECP export importer."""
+"""Tests for ndclab.rig.run: Run validation, CSV round trip, the ECP export importer."""
 
 from pathlib import Path
 
@@ -6,8 +6,8 @@ import matplotlib.pyplot as plt  # the Agg backend is set in conftest.py
 import numpy as np
 import pytest
 
-from ndclab import trajectory as tj
-from ndclab.run import Abort, Run, read_ecp_export
+from ndclab.rig import trajectory as tj
+from ndclab.rig.run import Abort, Run, read_ecp_export
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "ecp_step_pd_underdamped.txt"
 

@@ -1,4 +1,4 @@
-"""Tests for ndclab.sampling: sampling lag, Ts limits, sampled-loop stability (§6.8i)."""
+"""Tests for ndclab.linear.sampling: sampling lag, Ts limits, sampled-loop stability (§6.8i)."""
 
 import math
 import warnings
@@ -7,18 +7,18 @@ import control
 import numpy as np
 import pytest
 
-from ndclab.analysis import loop_margins, state_feedback_open_loop
-from ndclab.controllers import PID, StateFeedback
-from ndclab.design import pd_gains
-from ndclab.ecp205 import KE, manual_plant
-from ndclab.rig import Rig, UnstableDesignWarning
-from ndclab.sampling import (
+from ndclab.linear.analysis import loop_margins, state_feedback_open_loop
+from ndclab.linear.design import pd_gains
+from ndclab.linear.sampling import (
     control_torque_quantization_step,
     sampled_loop_radius,
     sampled_open_loop,
     sampling_phase_lag_deg,
     ts_max,
 )
+from ndclab.rig.apparatus import Rig, UnstableDesignWarning
+from ndclab.rig.controllers import PID, StateFeedback
+from ndclab.rig.ecp205 import KE, manual_plant
 
 P1, P2 = manual_plant(1), manual_plant(2)
 K_67 = [0.717, 0.0294, 0.283, 0.0847]  # ECP manual §6.7i, Eq. 6.7-1i

@@ -1,12 +1,12 @@
-"""Tests for ndclab.trajectory: closed forms of the ECP trajectories, conversion, errors."""
+"""Tests for ndclab.rig.trajectory: closed forms of the ECP trajectories, conversion, errors."""
 
 import matplotlib.pyplot as plt  # the Agg backend is set in conftest.py
 import numpy as np
 import pytest
 from scipy.signal import chirp
 
-from ndclab import trajectory as tj
-from ndclab.trajectory import Trajectory
+from ndclab.rig import trajectory as tj
+from ndclab.rig.trajectory import Trajectory
 
 COUNTS_PER_RAD = 16000 / (2 * np.pi)  # ECP manual ch. 6i: 1 rev = 2 pi rad = 16000 counts
 

@@ -1,8 +1,8 @@
-"""Tests for ndclab.units."""
+"""Tests for ndclab.rig.units."""
 
 import numpy as np
 
-from ndclab import units
+from ndclab.rig import units
 
 
 def test_counts_per_rev_conversions():

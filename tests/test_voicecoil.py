@@ -1,4 +1,4 @@
-"""Tests of ndclab.voicecoil and its kernel: P(s) properties, Fig. 7 shapes, domains, levels.
+"""Tests of obrien2019.voicecoil and its kernel: P(s) properties, Fig. 7 shapes, domains, levels.
 
 The reference shapes are those the text of O'Brien & O'Brien (2019) §6.3-6.5 states (Table 1
 and the Fig. 7 data are not available): tolerances on identified moduli are set against the
@@ -11,9 +11,9 @@ import control
 import numpy as np
 import pytest
 
-from ndclab import _mech_kernel as mk
-from ndclab import voicecoil as vc
-from ndclab.loopshape import nyquist_stable_controller
+from ndclab.nonlinear import mechanism_kernel as mk
+from ndclab.obrien2019 import voicecoil as vc
+from ndclab.obrien2019.paper import nyquist_stable_controller
 
 TWO_PI = 2 * np.pi
 FS = 5000.0
@@ -296,7 +296,7 @@ def test_mechanism_validation():
 
 # ----------------------------------------------------------------------------- modulus_shape
 def _exact_estimate(sys, f, coherence=0.99, n_avg=10.0):
-    from ndclab.frf import FrfEstimate
+    from ndclab.linear.frf import FrfEstimate
 
     H = np.asarray(sys(1j * TWO_PI * f)).ravel()
     return FrfEstimate(f, H, np.full(f.shape, coherence), n_avg)

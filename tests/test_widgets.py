@@ -4,7 +4,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from ndclab import widgets
+from ndclab.course import widgets
 
 
 def test_pd_step_and_sweep_matches_the_closed_form():

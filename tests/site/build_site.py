@@ -3,9 +3,9 @@
 The labs are not re-executed: ``make test`` already checks their stored outputs with strict
 nbval. The book source is copied to ``OUT/<edition>/src`` (so ``book/labs`` and the real
 ``_config.yml`` are never touched), the edition is staged into the copy with
-``ndclab.tools.stage_book``, the copy's ``_config.yml`` gets ``execute_notebooks: "off"``, and
+``course.build.stage_book``, the copy's ``_config.yml`` gets ``execute_notebooks: "off"``, and
 Jupyter Book builds it with ``-W -n --keep-going`` into ``OUT/<edition>/src/_build/html``.
-``ndclab.tools.check_site`` then checks the result for that edition.
+``ndclab.course.build.check_site`` then checks the result for that edition.
 
 Usage: ``python tests/site/build_site.py --edition instructor --out book/_build/site``.
 """
@@ -20,7 +20,6 @@ import time
 from pathlib import Path
 
 import yaml
-
 from ndclab.tools import check_site, stage_book
 
 __all__ = ["build_edition", "html_dir", "main"]

@@ -211,7 +211,7 @@ def _check_dropdowns(url: str, states: list[dict]) -> list[str]:
 
 
 def _solution_cells(lab_page: str) -> list:
-    from ndclab.edition import is_solution  # imported late: importing ndclab takes seconds
+    from ndclab.course.edition import is_solution  # imported late: importing ndclab takes seconds
 
     nb = nbformat.read(LABS / (Path(lab_page).stem + ".ipynb"), as_version=4)
     return [c for c in nb.cells if is_solution(c)]
@@ -231,7 +231,7 @@ def test_lab_solution_dropdowns_open(visit, lab_page):
 
 def _build_fixture_site(root: Path, book: Path) -> Path:
     """Build a one-lab book whose lab has a markdown and a code solution (instructor edition)."""
-    from ndclab.edition import instructor_edition
+    from ndclab.course.edition import instructor_edition
 
     nb = nbformat.v4.new_notebook()
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",

@@ -1,0 +1,110 @@
+"""Gather every lab's reproduction table into one book page and a README summary."""
+
+from __future__ import annotations
+
+import csv
+from collections import Counter
+from pathlib import Path
+
+from ndclab.course.coursemap import LABS
+from ndclab.course.repro import STATUSES
+
+__all__ = ["load_tables", "main", "readme_block", "report_markdown", "summary_counts",
+           "update_readme"]
+
+
+def load_tables(directory: Path) -> dict[str, list[dict[str, str]]]:
+    """Read ``labNN.csv`` files of ``directory`` into ``{"labNN": rows}``, sorted."""
+    return {p.stem: list(csv.DictReader(p.open(encoding="utf-8")))
+            for p in sorted(Path(directory).glob("lab[0-9][0-9].csv"))}
+
+
+def summary_counts(tables: dict[str, list[dict[str, str]]]) -> dict[str, Counter]:
+    """Counts by status for the ECP manual (labs 01–10) and the paper (labs 11–14)."""
+    out = {"ECP manual": Counter(), "O'Brien & O'Brien 2019": Counter()}
+    for name, rows in tables.items():
+        key = "ECP manual" if int(name[3:5]) <= 10 else "O'Brien & O'Brien 2019"
+        out[key].update(r["status"] for r in rows)
+    return out
+
+
+def _counts_table(counts: dict[str, Counter]) -> list[str]:
+    lines = ["| source | " + " | ".join(STATUSES) + " | total |",
+             "|---|" + "---|" * (len(STATUSES) + 1)]
+    for src, c in counts.items():
+        lines.append(f"| {src} | " + " | ".join(str(c[s]) for s in STATUSES)
+                     + f" | {sum(c.values())} |")
+    return lines
+
+
+def report_markdown(tables: dict[str, list[dict[str, str]]]) -> str:
+    """The book page: overall counts, then one table per lab linking back to the lab."""
+    slugs = {f"lab{lab.number:02d}": lab for lab in LABS}
+    lines = ["# Reproduction report", "",
+             "Every number a lab reproduces, next to the source's value. `reproduced`: within "
+             "2 %; `approximate`: within 10 %; `differs-explained`: the note gives the reason; "
+             "`not-determinable`: the source value is illegible. The labs write these tables "
+             "when they run (`data/reproduction/labNN.csv`).", ""]
+    lines += _counts_table(summary_counts(tables)) + [""]
+    for name, rows in tables.items():
+        lab = slugs.get(name)
+        title = f"Lab {name[3:5]}: {lab.title}" if lab else name
+        link = f"[{title}](../labs/{lab.slug}.ipynb)" if lab else title
+        lines += [f"## {link}", "",
+                  "| section | quantity | unit | source | ndclab | rel. diff | status | note |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            rel = f"{100 * float(r['rel_diff']):+.1f} %" if r["rel_diff"] else ""
+            note = r["note"].replace("|", "/")
+            lines.append(f"| {r['section']} | {r['quantity']} | {r['unit']} | "
+                         f"{r['source_value']} | {r['ndclab_value']} | {rel} | {r['status']} | "
+                         f"{note} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+README_START = "<!-- reproduction-summary:start -->"
+README_END = "<!-- reproduction-summary:end -->"
+
+
+def readme_block(tables: dict[str, list[dict[str, str]]]) -> str:
+    """The README's summary: counts by status for the manual and the paper."""
+    counts = summary_counts(tables)
+    lines = [README_START, "",
+             "How many of the sources' values the labs reproduce (generated from "
+             "`data/reproduction/labNN.csv` by `make notebooks`; details in the book's "
+             "*Reproduction report*):", ""]
+    lines += _counts_table(counts) + ["", README_END]
+    return "\n".join(lines)
+
+
+def update_readme(readme: Path, tables: dict[str, list[dict[str, str]]]) -> bool:
+    """Rewrite the summary block of ``readme`` in place; return True if it changed."""
+    text = readme.read_text(encoding="utf-8")
+    if README_START not in text or README_END not in text:
+        raise ValueError(f"{readme} has no {README_START} ... {README_END} block")
+    head, rest = text.split(README_START, 1)
+    _, tail = rest.split(README_END, 1)
+    new = head + readme_block(tables) + tail
+    changed = new != text
+    if changed:
+        readme.write_text(new, encoding="utf-8")
+    return changed
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ndclab.course.build.repro_report --readme README.md``."""
+    import argparse
+
+    from ndclab.course.repro import reproduction_dir
+
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--readme", type=Path, required=True)
+    args = parser.parse_args(argv)
+    changed = update_readme(args.readme, load_tables(reproduction_dir()))
+    print(f"{args.readme}: reproduction summary {'updated' if changed else 'unchanged'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

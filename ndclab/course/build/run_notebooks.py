@@ -1,0 +1,59 @@
+"""Re-execute lab notebooks in place, top to bottom in a fresh kernel (``make notebooks``)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+__all__ = ["execute_notebook", "main"]
+
+
+def execute_notebook(path: Path, *, timeout_s: int = 600, kernel_name: str = "python3") -> float:
+    """Execute one notebook in place in a fresh kernel and return the wall time in seconds.
+
+    The working directory is the notebook's folder, as under nbval. nbclient records
+    per-cell timing metadata, which the hygiene test uses for the time budget.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{str(path)=} is not a notebook file")
+    nb = nbformat.read(path, as_version=4)
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            cell.outputs = []
+            cell.execution_count = None
+    client = NotebookClient(nb, timeout=timeout_s, kernel_name=kernel_name,
+                            resources={"metadata": {"path": str(path.parent)}},
+                            record_timing=True)
+    t0 = time.perf_counter()
+    try:
+        client.execute()
+    finally:  # keep the outputs, including a failing cell's traceback, for inspection
+        nbformat.write(nb, path)
+    return time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: ``python -m ndclab.course.build.run_notebooks labs [more paths]``."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("paths", nargs="+", type=Path, help="notebooks or folders of notebooks")
+    args = parser.parse_args(argv)
+    os.environ.pop("MPLBACKEND", None)  # the kernel must use the inline backend
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    notebooks: list[Path] = []
+    for p in args.paths:
+        notebooks += sorted(p.glob("[0-9][0-9]_*.ipynb")) if p.is_dir() else [p]
+    for nb in notebooks:
+        print(f"executing {nb} ...", flush=True)
+        print(f"  done in {execute_notebook(nb):.1f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,55 @@
+"""Stage the lab notebooks into the book source tree as one edition (used by ``make book``)."""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+from ndclab.course.edition import write_edition
+from ndclab.course.repro import reproduction_dir
+from ndclab.course.build.repro_report import load_tables, report_markdown
+
+__all__ = ["main"]
+
+
+def _write_course_map(course_dir: Path) -> None:
+    """Write the course-map page and its figure (generated, so they never go stale)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ndclab.course.coursemap import course_map_markdown, plot_course_map
+
+    fig, ax = plt.subplots(figsize=(8, 3.2), dpi=100)
+    plot_course_map(ax=ax)
+    fig.tight_layout()
+    fig.savefig(course_dir / "course_map.png")
+    plt.close(fig)
+    (course_dir / "map.md").write_text(course_map_markdown(image="course_map.png"),
+                                       encoding="utf-8")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ndclab.course.build.stage_book --edition student labs book/labs``."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("src", type=Path)
+    parser.add_argument("dst", type=Path)
+    parser.add_argument("--edition", default="instructor", choices=["instructor", "student"])
+    args = parser.parse_args(argv)
+    if args.dst.exists():
+        shutil.rmtree(args.dst)
+    written = write_edition(args.src, args.dst, args.edition)
+    print(f"staged {len(written)} lab notebooks ({args.edition} edition) into {args.dst}")
+    course = args.dst.parent / "course"
+    _write_course_map(course)
+    report = course / "reproduction.md"
+    report.write_text(report_markdown(load_tables(reproduction_dir())), encoding="utf-8")
+    print(f"wrote {report}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,613 @@
+"""Absolute stability: multivariable and SISO circle criteria, Popov, describing functions."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from ndclab.nonlinear.charloci import (
+    as_statespace,
+    classify_poles,
+    contour_response,
+    count_encirclements,
+    default_omega,
+    eval_ss,
+    generalized_nyquist,
+    minimal_realization,
+    track_loci,
+)
+
+__all__ = [
+    "CircleCriterionResult",
+    "FiniteDomainResult",
+    "PopovResult",
+    "SisoCircleResult",
+    "circle_criterion",
+    "circle_criterion_mimo",
+    "finite_domain",
+    "popov_criterion",
+    "sector_from_saturation",
+]
+
+_LTI = (ct.StateSpace, ct.TransferFunction, ct.FrequencyResponseData)
+
+
+# ----------------------------------------------------------------------------- MIMO circle
+@dataclass(frozen=True)
+class CircleCriterionResult:
+    """Outcome of the multivariable circle criterion (O'Brien & O'Brien 2019, §5).
+
+    Attributes
+    ----------
+    passed : bool
+        All three conditions hold: the loop is absolutely stable for every memoryless
+        nonlinearity u = -psi(y) in the sector [Kmin, Kmax].
+    sector_ok : bool
+        Condition 1: K = Kmax - Kmin is symmetric positive definite (always True once the
+        inputs have been validated; kept for the report).
+    m_stable : bool
+        Condition 2 by the generalized Nyquist theorem: the characteristic loci of Kmin G
+        encircle -1 anticlockwise `n_unstable` times and never pass through it.
+    m_stable_eig : bool or None
+        Condition 2 from the eigenvalues of the closed-loop state matrix (None for FRD data).
+    z_spr : bool
+        Condition 3: Z = (I + Kmax G)(I + Kmin G)^-1 is strictly positive real.
+    n_unstable : int
+        Open right-half-plane Smith-McMillan poles of G (imaginary-axis poles are indented
+        on the right and not counted).
+    n_encirclements, n_encirclements_det : int or None
+        Anticlockwise encirclements of -1 from the loci and from arg det(I + Kmin G)
+        (None when a locus passes through -1).
+    closed_loop_poles : ndarray
+        Eigenvalues of the state matrix of M = G (I + Kmin G)^-1 = poles of Z (empty for FRD).
+    s : ndarray
+        Contour points (upper half, w >= 0) at which the loci are evaluated.
+    loci : ndarray
+        Characteristic loci of Kmin G along `s`, shape (m, len(s)).
+    omega : ndarray
+        Frequencies (rad/s) of `min_eig`.
+    min_eig : ndarray
+        lambda_min(Z(jw) + Z(jw)^H) over `omega`.
+    min_eig_value, omega_min_eig : float
+        Smallest value of lambda_min (after local refinement) and where it occurs.
+    z_inf_min_eig : float
+        lambda_min(Z(inf) + Z(inf)^T); equals 2 for strictly proper G (Z(inf) = I).
+    Kmin, Kmax : ndarray
+        The sector matrices.
+    reasons : tuple of str
+        Human-readable reason for each failed condition (empty when passed).
+    """
+
+    passed: bool
+    sector_ok: bool
+    m_stable: bool
+    m_stable_eig: bool | None
+    z_spr: bool
+    n_unstable: int
+    n_encirclements: int | None
+    n_encirclements_det: int | None
+    closed_loop_poles: np.ndarray
+    s: np.ndarray
+    loci: np.ndarray
+    omega: np.ndarray
+    min_eig: np.ndarray
+    min_eig_value: float
+    omega_min_eig: float
+    z_inf_min_eig: float
+    Kmin: np.ndarray
+    Kmax: np.ndarray
+    reasons: tuple[str, ...]
+
+    def plot(self, ax=None):
+        """Plot the characteristic loci of Kmin G (see `stabplots.plot_characteristic_loci`)."""
+        from ndclab.nonlinear.stabplots import plot_characteristic_loci
+
+        return plot_characteristic_loci(self, ax=ax)
+
+    def plot_min_eig(self, ax=None):
+        """Plot lambda_min(Z + Z^H) versus frequency (see `stabplots.plot_min_eigenvalue`)."""
+        from ndclab.nonlinear.stabplots import plot_min_eigenvalue
+
+        return plot_min_eigenvalue(self, ax=ax)
+
+
+def _sector_matrices(Kmin, Kmax, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Validate the sector [Kmin, Kmax] for an m x m system."""
+    mats = []
+    for name, K in (("Kmin", Kmin), ("Kmax", Kmax)):
+        K = np.atleast_2d(np.asarray(K, dtype=float))
+        if K.shape != (m, m):
+            raise ValueError(f"{name}.shape={K.shape} must be ({m}, {m}) to match G")
+        if not np.all(np.isfinite(K)):
+            raise ValueError(f"{name}={K.tolist()} must be finite")
+        mats.append(K)
+    Kmin, Kmax = mats
+    K = Kmax - Kmin
+    scale = max(1.0, np.abs(K).max())
+    if np.abs(K - K.T).max() > 1e-12 * scale:
+        raise ValueError(f"Kmax - Kmin={K.tolist()} must be symmetric")
+    eig = np.linalg.eigvalsh(0.5 * (K + K.T))
+    if eig.min() <= 0:
+        raise ValueError(f"Kmax - Kmin must be positive definite (Kmin not <= Kmax): "
+                         f"eigenvalues {eig.tolist()}")
+    return Kmin, Kmax
+
+
+def _check_omega(omega) -> np.ndarray | None:
+    if omega is None:
+        return None
+    w = np.asarray(omega, dtype=float)
+    if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w < 0) \
+            or np.any(np.diff(w) <= 0):
+        raise ValueError(f"omega must be 1-D, finite, >= 0 and increasing, got {omega!r}")
+    return w
+
+
+def _closed_loop(S: ct.StateSpace, Kmin: np.ndarray) -> ct.StateSpace:
+    """State space of M = G (I + Kmin G)^-1 (input v, u = v - Kmin y, output y)."""
+    m = S.ninputs
+    F = np.eye(m) + S.D @ Kmin
+    if abs(np.linalg.det(F)) < 1e-12:
+        raise ValueError(f"I + D Kmin is singular (ill-posed loop) for D={S.D.tolist()}")
+    E = np.linalg.inv(F)
+    return ct.ss(S.A - S.B @ Kmin @ E @ S.C, S.B @ (np.eye(m) - Kmin @ E @ S.D), E @ S.C, E @ S.D)
+
+
+def _lam_min(Zw: np.ndarray) -> np.ndarray:
+    return np.linalg.eigvalsh(Zw + np.conj(np.swapaxes(Zw, -1, -2)))[..., 0]
+
+
+def _refine_min(f, w: np.ndarray, lam: np.ndarray) -> tuple[float, float]:
+    """Refine the grid minimum of lambda_min by a bounded scalar search between neighbours."""
+    i = int(np.argmin(lam))
+    lo, hi = w[max(i - 1, 0)], w[min(i + 1, w.size - 1)]
+    if hi <= lo:
+        return float(w[i]), float(lam[i])
+    if lo > 0:
+        r = minimize_scalar(lambda x: f(10.0 ** x), bounds=(np.log10(lo), np.log10(hi)),
+                            method="bounded", options={"xatol": 1e-9})
+        wr = float(10.0 ** r.x)
+    else:
+        r = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-12})
+        wr = float(r.x)
+    fr = float(r.fun)
+    return (wr, fr) if fr < lam[i] else (float(w[i]), float(lam[i]))
+
+
+def _mimo_statespace(S, Kmin, Kmax, n_unstable, omega):
+    """Circle-criterion conditions 2 and 3 for a state-space G."""
+    S = minimal_realization(S)
+    poles = np.linalg.eigvals(S.A) if S.nstates else np.zeros(0)
+    n_rhp = classify_poles(poles)[0]
+    if n_unstable is not None and int(n_unstable) != n_rhp:
+        raise ValueError(f"{n_unstable=} disagrees with the {n_rhp} right-half-plane poles "
+                         "of the minimal realization of G")
+    L = ct.ss(S.A, S.B, Kmin @ S.C, Kmin @ S.D)
+    nyq = generalized_nyquist(L, omega)
+    Msys = _closed_loop(S, Kmin)
+    cl = np.linalg.eigvals(Msys.A) if Msys.nstates else np.zeros(0)
+    K = Kmax - Kmin
+    Az, Bz, Cz, Dz = Msys.A, Msys.B, K @ Msys.C, np.eye(S.ninputs) + K @ Msys.D
+    w = default_omega(np.concatenate([poles, cl])) if omega is None else omega
+    w = np.concatenate([[0.0], w[w > 0]])
+    w = w[np.min(np.abs(1j * w[:, None] - cl[None, :]), axis=1, initial=np.inf) > 1e-9]
+    lam = _lam_min(eval_ss(Az, Bz, Cz, Dz, 1j * w))
+    w_min, lam_min = _refine_min(lambda x: float(_lam_min(eval_ss(Az, Bz, Cz, Dz, 1j * x))[0]),
+                                 w, lam)
+    z_inf = float(np.linalg.eigvalsh(Dz + Dz.T)[0])
+    return n_rhp, nyq, cl, w, lam, w_min, lam_min, z_inf
+
+
+def _mimo_frd(G, Kmin, Kmax, n_unstable):
+    """Circle-criterion conditions 2 and 3 for frequency-response data (G strictly proper)."""
+    if n_unstable is None:
+        raise ValueError("n_unstable is required when G is FrequencyResponseData "
+                         "(its open-loop poles cannot be counted)")
+    w = np.asarray(G.omega, dtype=float)
+    Gw = np.moveaxis(np.asarray(G.frdata), -1, 0)
+    m = Gw.shape[1]
+    loci = track_loci(np.linalg.eigvals(Kmin @ Gw)).T
+    dist = float(np.abs(1 + loci).min())
+    n_loci = n_det = None
+    if dist > 1e-12:
+        n_loci = count_encirclements(np.vstack([loci, np.conj(loci[:, ::-1])]), -1.0)
+        d = np.linalg.det(np.eye(m) + Kmin @ Gw)
+        n_det = count_encirclements(np.vstack([d, np.conj(d[::-1])]), 0.0)
+    X = np.eye(m) + Kmax @ Gw
+    Y = np.eye(m) + Kmin @ Gw
+    Zw = np.swapaxes(np.linalg.solve(np.swapaxes(Y, -1, -2), np.swapaxes(X, -1, -2)), -1, -2)
+    lam = _lam_min(Zw)
+    i = int(np.argmin(lam))
+    return (int(n_unstable), 1j * w, loci, n_loci, n_det, dist, w, lam, float(w[i]),
+            float(lam[i]))
+
+
+def _reasons(m_stable, z_hurwitz, n_loci, n_rhp, dist, lam_min, w_min, z_inf) -> list[str]:
+    """Human-readable reasons for the failed circle-criterion conditions."""
+    out = []
+    if not m_stable:
+        out.append(f"M unstable: loci encircle -1 {n_loci} times, open loop has {n_rhp} "
+                   f"RHP poles (min |1 + lambda| = {dist:.3g})")
+    if not z_hurwitz:
+        out.append("Z has poles with Re >= 0")
+    if lam_min <= 0:
+        out.append(f"lambda_min(Z + Z^H) = {lam_min:.4g} <= 0 at w = {w_min:.4g} rad/s")
+    if z_inf <= 0:
+        out.append(f"lambda_min(Z(inf) + Z(inf)^T) = {z_inf:.3g} is not positive")
+    return out
+
+
+def circle_criterion_mimo(G, Kmin, Kmax, *, n_unstable: int | None = None,
+                          omega: np.ndarray | None = None) -> CircleCriterionResult:
+    r"""Multivariable circle criterion for the loop y = G u, u = -psi(y), psi in [Kmin, Kmax].
+
+    Sufficient conditions for absolute stability (Khalil, *Nonlinear Systems*, Thm 7.1; paper §5):
+
+    1. K = Kmax - Kmin is symmetric positive definite;
+    2. M = G (I + Kmin G)^-1 is stable, checked by the generalized Nyquist theorem: the
+       characteristic loci of Kmin G(s) must encircle -1 anticlockwise P0 times, P0 = number
+       of open right-half-plane Smith-McMillan poles of G (from a minimal realization).
+       Poles on the imaginary axis (integrators) are passed on the right by small
+       indentations, so they are *not* counted in P0 and the loci follow arcs of large radius
+       there (see `charloci.nyquist_contour`). The result is cross-checked by the eigenvalues
+       of the closed-loop state matrix of M;
+    3. Z = (I + Kmax G)(I + Kmin G)^-1 = I + K M is strictly positive real, using the case
+       of Khalil's Lemma 6.1 with Z(inf) + Z(inf)^T > 0: every pole of Z has Re < 0 (poles of Z
+       are those of M), lambda_min(Z(jw) + Z(jw)^H) > 0 for all w >= 0 (the paper's
+       Z(jw) + Z^T(-jw), equal for real-coefficient Z; log grid plus a local
+       refinement of the minimum), and lambda_min(Z(inf) + Z(inf)^T) > 0. For strictly
+       proper G, Z(inf) = I, so the last test is automatically met; a singular
+       Z(inf) + Z(inf)^T is reported as a failure (that case needs a limit test not done here).
+
+    Parameters
+    ----------
+    G : StateSpace, TransferFunction or FrequencyResponseData
+        Square continuous-time system (FRD: treated as strictly proper beyond its data; the
+        data must cover the loci densely from low to high frequency).
+    Kmin, Kmax : array_like
+        Sector matrices, shape (m, m).
+    n_unstable : int, optional
+        Number of right-half-plane poles of G; required for FRD data, checked otherwise.
+    omega : array_like, optional
+        Frequency grid in rad/s (default: log grid set by the poles of G and of M).
+
+    Returns
+    -------
+    CircleCriterionResult
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> G = ct.tf([1], [1, 3, 3, 1])  # 1/(s+1)^3, min Re G(jw) = -1/4 at w = 1
+    >>> circle_criterion_mimo(G, [[0.0]], [[3.9]]).passed
+    True
+    >>> circle_criterion_mimo(G, [[0.0]], [[4.1]]).passed
+    False
+    """
+    if not isinstance(G, _LTI):
+        raise TypeError(f"G must be a control StateSpace, TransferFunction or "
+                        f"FrequencyResponseData, not {type(G)}")
+    if G.ninputs != G.noutputs:
+        raise ValueError(f"G must be square, got {G.noutputs} outputs x {G.ninputs} inputs")
+    Kmin, Kmax = _sector_matrices(Kmin, Kmax, G.ninputs)
+    omega = _check_omega(omega)
+    if n_unstable is not None and (int(n_unstable) != n_unstable or n_unstable < 0):
+        raise ValueError(f"{n_unstable=} must be a non-negative integer")
+    if isinstance(G, ct.FrequencyResponseData):
+        (n_rhp, s, loci, n_loci, n_det, dist, w, lam, w_min, lam_min) = \
+            _mimo_frd(G, Kmin, Kmax, n_unstable)
+        cl, m_eig, z_inf = np.zeros(0, dtype=complex), None, 2.0
+    else:
+        n_rhp, nyq, cl, w, lam, w_min, lam_min, z_inf = _mimo_statespace(
+            as_statespace(G), Kmin, Kmax, n_unstable, omega)
+        s, loci, n_loci, n_det, dist = (nyq.s, nyq.loci, nyq.n_ccw_loci, nyq.n_ccw_det,
+                                        nyq.min_distance)
+        m_eig = bool(np.all(cl.real < 0))
+    m_stable = bool(n_loci is not None and n_loci == n_rhp and dist > 1e-9)
+    z_hurwitz = m_stable if m_eig is None else m_eig
+    z_spr = bool(z_hurwitz and lam_min > 0 and z_inf > 0)
+    reasons = _reasons(m_stable, z_hurwitz, n_loci, n_rhp, dist, lam_min, w_min, z_inf)
+    return CircleCriterionResult(
+        passed=bool(m_stable and z_spr), sector_ok=True, m_stable=m_stable, m_stable_eig=m_eig,
+        z_spr=z_spr, n_unstable=n_rhp, n_encirclements=n_loci, n_encirclements_det=n_det,
+        closed_loop_poles=cl, s=s, loci=loci, omega=w, min_eig=lam, min_eig_value=lam_min,
+        omega_min_eig=w_min, z_inf_min_eig=z_inf, Kmin=Kmin, Kmax=Kmax, reasons=tuple(reasons))
+
+
+# ----------------------------------------------------------------------------- SISO circle
+@dataclass(frozen=True)
+class SisoCircleResult:
+    """Outcome of the SISO circle criterion for a sector [k1, k2].
+
+    Attributes
+    ----------
+    passed : bool
+        The geometric disc condition holds (absolute stability in [k1, k2]).
+    k1, k2 : float
+        Sector bounds.
+    case : str
+        "k1>0", "k1=0" or "k1<0" (after the sign flip used when k2 <= 0).
+    center, radius : float
+        Disc D(k1, k2) with diameter [-1/k1, -1/k2] on the real axis; for k1 = 0 (or k2 = 0)
+        radius is inf and the region is the half plane Re z <= -1/k2.
+    s, nyquist : ndarray
+        Contour points (w >= 0, indented) and G(s) there.
+    n_unstable : int
+        Open right-half-plane poles of G.
+    n_encirclements : int
+        Anticlockwise encirclements of the disc centre by the Nyquist curve (case k1k2 > 0).
+    margin : float
+        Smallest signed clearance from the forbidden region (> 0 when the condition holds).
+    mimo : CircleCriterionResult
+        The same question answered by `circle_criterion_mimo` (independent cross-check).
+    """
+
+    passed: bool
+    k1: float
+    k2: float
+    case: str
+    center: float
+    radius: float
+    s: np.ndarray
+    nyquist: np.ndarray
+    n_unstable: int
+    n_encirclements: int
+    margin: float
+    mimo: CircleCriterionResult
+
+    def plot(self, ax=None):
+        """Nyquist curve and the disc D(k1, k2) (see `stabplots.plot_circle`)."""
+        from ndclab.nonlinear.stabplots import plot_circle
+
+        return plot_circle(self, ax=ax)
+
+
+def circle_criterion(G, k1: float, k2: float, *, n_unstable: int | None = None,
+                     omega: np.ndarray | None = None) -> SisoCircleResult:
+    """SISO circle criterion (Khalil Thm 7.2) for u = -psi(y), k1 y^2 <= y psi(y) <= k2 y^2.
+
+    - 0 < k1 < k2: G(jw) stays outside the disc D(k1, k2) and encircles it P times
+      anticlockwise (P = open RHP poles of G);
+    - 0 = k1 < k2: G Hurwitz and Re G(jw) > -1/k2 for all w;
+    - k1 < 0 < k2: G Hurwitz and G(jw) stays inside D(k1, k2);
+    - k1 < k2 <= 0: the same tests on -G with the sector [-k2, -k1].
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = circle_criterion(ct.tf([1], [1, 3, 3, 1]), 0.0, 3.0)
+    >>> r.passed, round(r.margin, 3)  # min Re G = -1/4, so margin = 1/3 - 1/4
+    (True, 0.083)
+    """
+    if not isinstance(G, (ct.StateSpace, ct.TransferFunction)):
+        raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
+    k1, k2 = float(k1), float(k2)
+    if not (np.isfinite(k1) and np.isfinite(k2) and k1 < k2):
+        raise ValueError(f"need finite k1 < k2, got {k1=}, {k2=}")
+    mimo = circle_criterion_mimo(G, [[k1]], [[k2]], n_unstable=n_unstable, omega=omega)
+    sign = -1.0 if k2 <= 0 else 1.0
+    a, b = (-k2, -k1) if sign < 0 else (k1, k2)
+    S = minimal_realization(G)
+    A_, B_, C_, D_ = S.A, S.B, sign * S.C, sign * S.D
+    s, loci = contour_response(ct.ss(A_, B_, C_, D_), _check_omega(omega))
+    g = loci[0]
+    P = mimo.n_unstable
+    hurwitz = P == 0 and bool(np.all(s.real == 0))  # no indentation: no j-axis poles
+    n_enc = 0
+    if a > 0:
+        center, radius = -0.5 * (1 / a + 1 / b), 0.5 * (1 / a - 1 / b)
+        n_enc = count_encirclements(np.vstack([g, np.conj(g[::-1])]), center)
+        case = "k1>0"
+    elif a == 0:
+        center, radius, case = -1 / b, np.inf, "k1=0"
+    else:
+        center, radius, case = -0.5 * (1 / a + 1 / b), 0.5 * (1 / b - 1 / a), "k1<0"
+
+    def clearance(w):  # > 0 where G(jw) is outside the forbidden region
+        gw = eval_ss(A_, B_, C_, D_, 1j * np.atleast_1d(w))[:, 0, 0]
+        if a > 0:
+            return np.abs(gw - center) - radius
+        if a == 0:
+            return gw.real + 1 / b
+        return radius - np.abs(gw - center)
+
+    axis = s.real == 0
+    if a > 0 or hurwitz:
+        w = s.imag[axis]
+        _, margin = _refine_min(lambda x: float(clearance(x)[0]), w, clearance(w))
+        if a > 0:
+            margin = min(margin, float(np.min(clearance(1e12))))  # G(inf) = D
+    else:
+        margin = -np.inf
+    ok = margin > 0 and (n_enc == P if a > 0 else hurwitz)
+    return SisoCircleResult(passed=bool(ok), k1=k1, k2=k2, case=case, center=sign * center,
+                            radius=radius, s=s, nyquist=sign * g, n_unstable=P,
+                            n_encirclements=n_enc, margin=margin, mimo=mimo)
+
+
+# ----------------------------------------------------------------------------- Popov
+@dataclass(frozen=True)
+class PopovResult:
+    """Outcome of the Popov criterion for a time-invariant psi in the sector [0, k].
+
+    Attributes
+    ----------
+    passed : bool
+        Some q >= 0 satisfies 1/k + Re[(1 + j w q) G(jw)] > 0 for all w on the grid.
+    k : float
+        Upper sector bound.
+    omega : ndarray
+        Frequencies (rad/s).
+    x, y : ndarray
+        Popov plot: x = Re G(jw), y = w Im G(jw); the condition reads x - q y > -1/k.
+    q_min, q_max : float
+        Feasible q form the open interval (q_min, q_max) (q_max may be inf; empty when
+        q_min >= q_max).
+    q : float
+        The feasible q with the largest clearance (nan when infeasible).
+    k_max : float
+        Largest Popov sector bound: sup over q >= 0 of the admissible k (inf if unbounded).
+    q_k_max : float
+        The q attaining `k_max`.
+    """
+
+    passed: bool
+    k: float
+    omega: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    q_min: float
+    q_max: float
+    q: float
+    k_max: float
+    q_k_max: float
+
+    def plot(self, ax=None):
+        """Popov plot with the Popov line (see `stabplots.plot_popov`)."""
+        from ndclab.nonlinear.stabplots import plot_popov
+
+        return plot_popov(self, ax=ax)
+
+
+def _popov_line_max(x: np.ndarray, y: np.ndarray, q_hi: float) -> tuple[float, float]:
+    """Maximize the concave f(q) = min_w (x - q y) over 0 <= q <= q_hi; return (q, f)."""
+    qs = np.concatenate([[0.0], np.logspace(np.log10(q_hi) - 12, np.log10(q_hi), 241)])
+    f = np.array([np.min(x - q * y) for q in qs])
+    i = int(np.argmax(f))
+    lo, hi = qs[max(i - 1, 0)], qs[min(i + 1, qs.size - 1)]
+    if hi > lo:
+        r = minimize_scalar(lambda q: -np.min(x - q * y), bounds=(lo, hi), method="bounded",
+                            options={"xatol": 1e-10 * hi})
+        if -r.fun > f[i]:
+            return float(r.x), float(-r.fun)
+    return float(qs[i]), float(f[i])
+
+
+def popov_criterion(G, k: float, *, omega: np.ndarray | None = None) -> PopovResult:
+    """Popov criterion (Khalil Thm 7.3) for y = G u, u = -psi(y), psi in [0, k], time invariant.
+
+    G must be SISO, strictly proper and Hurwitz (integrators are not handled). The condition
+    1/k + Re G(jw) - q w Im G(jw) > 0 is linear in q at each w, so the feasible q is an
+    interval, computed exactly on the frequency grid.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = popov_criterion(ct.tf([1], [1, 3, 3, 1]), 6.0)  # Popov sector of 1/(s+1)^3 is [0, 8)
+    >>> r.passed, round(r.k_max, 2), round(r.q_k_max, 1)
+    (True, 8.0, 1.0)
+    """
+    if not isinstance(G, (ct.StateSpace, ct.TransferFunction)):
+        raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
+    k = float(k)
+    if not (np.isfinite(k) and k > 0):
+        raise ValueError(f"{k=} must be positive and finite")
+    S = minimal_realization(G)
+    poles = np.linalg.eigvals(S.A) if S.nstates else np.zeros(0)
+    if np.any(poles.real >= 0):
+        raise ValueError(f"G must be Hurwitz for the Popov criterion, poles={poles.tolist()}")
+    if np.abs(S.D).max() > 0:
+        raise ValueError(f"G must be strictly proper, D={S.D.tolist()}")
+    w = default_omega(poles, 4000) if omega is None else _check_omega(omega)
+    w = np.concatenate([[0.0], w[w > 0]])
+    g = eval_ss(S.A, S.B, S.C, S.D, 1j * w)[:, 0, 0]
+    x, y = g.real, w * g.imag
+    a, c = 1.0 / k + x, -y  # condition a + q c > 0
+    tiny = 1e-14 * max(1.0, np.abs(c).max())
+    pos, neg, zer = c > tiny, c < -tiny, np.abs(c) <= tiny
+    q_min = max(0.0, float(np.max(-a[pos] / c[pos], initial=-np.inf)))
+    q_max = float(np.min(a[neg] / -c[neg], initial=np.inf))
+    ok = bool(q_min < q_max and np.all(a[zer] > 0))
+    # the clearance 1/k + min_w (x - q y) is concave in q; its maximizer gives q and k_max
+    q_k, f_k = _popov_line_max(x, y, 1e4 / max(w[1], 1e-12))
+    k_max = -1.0 / f_k if f_k < 0 else np.inf
+    return PopovResult(passed=ok, k=k, omega=w, x=x, y=y, q_min=q_min, q_max=q_max,
+                       q=q_k if ok else np.nan, k_max=float(k_max), q_k_max=q_k)
+
+
+# ----------------------------------------------------------------------------- finite domain
+@dataclass(frozen=True)
+class FiniteDomainResult:
+    """Input domain on which saturating NDC paths stay inside their lower sector bounds.
+
+    Attributes
+    ----------
+    limits : ndarray
+        Saturation limits of the paths.
+    lower_bounds : ndarray
+        Lower sector bounds (the corresponding diagonal entries of Kmin).
+    domains : ndarray
+        limits / lower_bounds: |u| up to which each saturation stays in [k_lower, 1].
+    domain : float
+        The smallest of `domains`: the absolutely stable domain of the loop.
+    ratios : ndarray
+        domains / actuator_range.
+    ratio : float
+        domain / actuator_range.
+    actuator_range : float
+        Actuator limit (0.2 V in the paper).
+    """
+
+    limits: np.ndarray
+    lower_bounds: np.ndarray
+    domains: np.ndarray
+    domain: float
+    ratios: np.ndarray
+    ratio: float
+    actuator_range: float
+
+
+def finite_domain(saturation_limits, sector_lower_bounds, *,
+                  actuator_range: float = 0.2) -> FiniteDomainResult:
+    """Domain |u| <= L/k on which a unit-slope saturation of limit L lies in the sector [k, 1].
+
+    sat(u)/u = L/|u| >= k exactly when |u| <= L/k. O'Brien & O'Brien 2019: sector 1 has
+    Kmin(2,2) = 0.9 for B11 (limit 0.0055), so 0.0055/0.9 = 0.0061, about 3 % of the
+    +-0.2 V actuator range (§6.6.1); sector 3 has Kmin(5,5) = 0.84 for B14 (limit 0.003),
+    so 0.003/0.84 = 0.00357, about 2 % (exactly 1.8 %, §6.7.1).
+
+    Examples
+    --------
+    >>> r = finite_domain([0.0055], [0.9])
+    >>> round(r.domain, 4), round(100 * r.ratio, 1)
+    (0.0061, 3.1)
+    """
+    L = np.atleast_1d(np.asarray(saturation_limits, dtype=float))
+    k = np.atleast_1d(np.asarray(sector_lower_bounds, dtype=float))
+    if L.shape != k.shape or L.ndim != 1:
+        raise ValueError(f"saturation_limits (shape {L.shape}) and sector_lower_bounds "
+                         f"(shape {k.shape}) must be 1-D of equal length")
+    if np.any(~np.isfinite(L)) or np.any(L <= 0):
+        raise ValueError(f"saturation_limits={L.tolist()} must be positive")
+    if np.any(~(k > 0)) or np.any(k > 1):
+        raise ValueError(f"sector_lower_bounds={k.tolist()} must lie in (0, 1]")
+    if not actuator_range > 0:
+        raise ValueError(f"{actuator_range=} must be positive")
+    d = L / k
+    return FiniteDomainResult(limits=L, lower_bounds=k, domains=d, domain=float(d.min()),
+                              ratios=d / actuator_range, ratio=float(d.min() / actuator_range),
+                              actuator_range=float(actuator_range))
+
+
+def sector_from_saturation(limit: float, domain: float) -> float:
+    """Lower sector bound of a unit-slope saturation over |u| <= domain: min(1, limit/domain).
+
+    Paper §6.6.2: B11 (limit 0.0055) over the actuator range +-0.2 lies in [0.0275, 1].
+
+    Examples
+    --------
+    >>> round(sector_from_saturation(0.0055, 0.2), 4)
+    0.0275
+    """
+    if not (np.isfinite(limit) and limit > 0):
+        raise ValueError(f"{limit=} must be positive")
+    if not (np.isfinite(domain) and domain > 0):
+        raise ValueError(f"{domain=} must be positive")
+    return float(min(1.0, limit / domain))

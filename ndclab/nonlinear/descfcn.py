@@ -1,0 +1,213 @@
+"""Describing functions and limit-cycle prediction, on python-control's describing_function."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+__all__ = [
+    "saturation_df",
+    "deadzone_df",
+    "relay_hysteresis_df",
+    "DeadZoneNonlinearity",
+    "LimitCycleResult",
+    "predict_limit_cycles",
+    "GainTableNonlinearity",
+]
+
+def saturation_df(amplitude, limit: float = 1.0) -> np.ndarray:
+    r"""Closed-form describing function of the unit-slope saturation sat(u) = clip(u, -a, a).
+
+    N(A) = 1 for A <= a, else (2/pi) [asin(a/A) + (a/A) sqrt(1 - (a/A)^2)].
+
+    Examples
+    --------
+    >>> round(float(saturation_df(2.0, 1.0)), 6)  # (2/pi)(pi/6 + sqrt(3)/4)
+    0.608998
+    """
+    if not limit > 0:
+        raise ValueError(f"{limit=} must be positive")
+    A = np.asarray(amplitude, dtype=float)
+    if np.any(A <= 0):
+        raise ValueError(f"amplitude={amplitude!r} must be positive")
+    r = np.minimum(limit / A, 1.0)
+    return (2 / np.pi) * (np.arcsin(r) + r * np.sqrt(1 - r * r))
+
+
+def deadzone_df(amplitude, width: float) -> np.ndarray:
+    """Describing function of a unit-slope dead zone of half-width d: N = 1 - sat_df(A, d).
+
+    Examples
+    --------
+    >>> float(deadzone_df(0.5, 1.0))
+    0.0
+    """
+    if not width > 0:
+        raise ValueError(f"{width=} must be positive")
+    return 1.0 - saturation_df(amplitude, width)
+
+
+def relay_hysteresis_df(amplitude, b: float, c: float) -> np.ndarray:
+    """Describing function of a relay of output +-b with hysteresis half-width c (A > c).
+
+    N(A) = (4 b / (pi A)) (sqrt(1 - (c/A)^2) - j c/A), as `control.relay_hysteresis_nonlinearity`.
+
+    Examples
+    --------
+    >>> complex(relay_hysteresis_df(1.0, 1.0, 0.0)).real == 4 / np.pi
+    True
+    """
+    if not (b > 0 and c >= 0):
+        raise ValueError(f"need b > 0 and c >= 0, got {b=}, {c=}")
+    A = np.asarray(amplitude, dtype=float)
+    if np.any(A <= c):
+        raise ValueError(f"amplitude={amplitude!r} must exceed the hysteresis {c=}")
+    r = c / A
+    return 4 * b / (np.pi * A) * (np.sqrt(1 - r * r) - 1j * r)
+
+
+class DeadZoneNonlinearity(ct.DescribingFunctionNonlinearity):
+    """Unit-slope dead zone of half-width `width`, usable with python-control's DF tools.
+
+    Examples
+    --------
+    >>> F = DeadZoneNonlinearity(0.5)
+    >>> float(F(2.0)), float(F(0.2))
+    (1.5, 0.0)
+    """
+
+    def __init__(self, width: float):
+        super().__init__()
+        if not width > 0:
+            raise ValueError(f"{width=} must be positive")
+        self.width = float(width)
+
+    def __call__(self, x):
+        return np.sign(x) * np.maximum(np.abs(x) - self.width, 0.0)
+
+    def _isstatic(self):
+        return True
+
+    def describing_function(self, A):
+        """Closed-form describing function at amplitude A."""
+        return float(deadzone_df(A, self.width))
+
+
+@dataclass(frozen=True)
+class LimitCycleResult:
+    """Limit cycles predicted by describing-function analysis (python-control underneath).
+
+    Attributes
+    ----------
+    amplitudes, frequencies : ndarray
+        Amplitude at the nonlinearity input and frequency (rad/s) of each intersection of
+        G(jw) with -1/N(A); empty when no limit cycle is predicted.
+    response : control.DescribingFunctionResponse
+        The python-control response (Nyquist data and N(A) values).
+    """
+
+    amplitudes: np.ndarray
+    frequencies: np.ndarray
+    response: ct.DescribingFunctionResponse
+
+
+def predict_limit_cycles(G, nonlinearity, amplitudes, *,
+                         omega: np.ndarray | None = None) -> LimitCycleResult:
+    """Limit cycles of y = G u, u = -F(y) predicted by `control.describing_function_response`.
+
+    Parameters
+    ----------
+    G : StateSpace or TransferFunction
+        SISO linear part.
+    nonlinearity : callable
+        E.g. `control.saturation_nonlinearity(a)`, `DeadZoneNonlinearity(d)`,
+        `control.relay_hysteresis_nonlinearity(b, c)`.
+    amplitudes : array_like
+        Increasing amplitudes at which N(A) is evaluated.
+    omega : array_like, optional
+        Frequencies (rad/s) for the Nyquist curve of G.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> G = ct.tf([8], [1, 2, 2, 1])  # crosses -8/3 at w = sqrt(2)
+    >>> r = predict_limit_cycles(G, ct.saturation_nonlinearity(1), np.linspace(1, 5, 40))
+    >>> np.round(r.amplitudes, 2), np.round(r.frequencies, 3)
+    (array([3.34]), array([1.414]))
+    """
+    if not isinstance(G, (ct.StateSpace, ct.TransferFunction)):
+        raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
+    A = np.asarray(amplitudes, dtype=float)
+    if A.ndim != 1 or A.size < 2 or np.any(A <= 0) or np.any(np.diff(A) <= 0):
+        raise ValueError(f"amplitudes={amplitudes!r} must be positive and increasing")
+    resp = ct.describing_function_response(G, nonlinearity, A, omega=omega, refine=True,
+                                           warn_nyquist=False)
+    pts = np.array(resp.intersections, dtype=float).reshape(-1, 2)
+    return LimitCycleResult(amplitudes=pts[:, 0], frequencies=pts[:, 1], response=resp)
+
+
+class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
+    """Amplitude-dependent gain N(A) from a measured table, for python-control's DF tools.
+
+    A quasi-linear element whose describing function depends only on the input amplitude:
+    N(A) is interpolated (real and imaginary parts) linearly in log(A) between the table
+    points and held constant beyond them. Use it for a gain change measured at several drive
+    levels, e.g. the ratio of ``obrien2019.identify_at_rms`` estimates to P at one
+    frequency (complex: gain and phase); it ignores the frequency dependence of the element.
+
+    Parameters
+    ----------
+    amplitudes : array_like
+        Increasing, positive input amplitudes of the table.
+    gains : array_like
+        Finite real or complex gains at those amplitudes (same length, at least 2); real gains
+        must be non-negative.
+
+    Examples
+    --------
+    >>> F = GainTableNonlinearity([0.01, 0.1], [0.2, 1.0])
+    >>> round(F.describing_function(np.sqrt(0.01 * 0.1)), 6), F.describing_function(1.0)
+    (0.6, 1.0)
+    >>> round(float(F(0.1)), 6)
+    0.1
+    """
+
+    def __init__(self, amplitudes, gains):
+        super().__init__()
+        a = np.asarray(amplitudes, dtype=float)
+        g = np.asarray(gains)
+        if a.ndim != 1 or a.size < 2 or np.any(~np.isfinite(a)) or np.any(a <= 0) \
+                or np.any(np.diff(a) <= 0):
+            raise ValueError(f"amplitudes={amplitudes!r} must be >= 2 positive, increasing values")
+        if g.shape != a.shape or not np.issubdtype(g.dtype, np.number) \
+                or np.any(~np.isfinite(g)):
+            raise ValueError(f"gains={gains!r} must be {a.size} finite numbers")
+        self.is_complex = bool(np.iscomplexobj(g) and np.any(np.imag(g) != 0))
+        if not self.is_complex and np.any(np.real(g) < 0):
+            raise ValueError(f"gains={gains!r}: real gains must be non-negative")
+        self.amplitudes = a.copy()
+        self.gains = g.astype(complex) if self.is_complex else np.real(g).astype(float)
+
+    def describing_function(self, A):
+        """Interpolated gain at amplitude A (linear in log A, constant outside the table)."""
+        if not A >= 0:
+            raise ValueError(f"{A=} must be non-negative")
+        if A == 0:
+            g = self.gains[0]
+        else:
+            la, lt = np.log(A), np.log(self.amplitudes)
+            g = np.interp(la, lt, np.real(self.gains)) + 1j * np.interp(la, lt,
+                                                                      np.imag(self.gains))
+        return complex(g) if self.is_complex else float(np.real(g))
+
+    def __call__(self, x):
+        """Quasi-static output ``Re N(|x|) x`` (the describing function is the exact N only
+        for a constant real table)."""
+        return float(np.real(self.describing_function(abs(float(x))))) * x
+
+    def _isstatic(self):
+        return True

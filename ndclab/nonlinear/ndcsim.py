@@ -1,0 +1,587 @@
+"""Fast sampled closed-loop simulation of NDC architectures, spectra and limit-cycle detection.
+
+The loop of ``nonlinear.architectures`` is run at ``fs`` (default 5 kHz) by a numba kernel:
+
+* sensor y_k from the plant state; e_k = -y_k (regulation, zero reference);
+* controller bank: C(z), N1i(z), TNDC3(z) discretised by **Tustin** (bilinear).  The linear
+  parts are emulations of continuous compensators, and Tustin keeps stability, the DC gain and
+  the frequency response within (w Ts)^2/12 of the continuous one (0.5 % in frequency at
+  200 Hz, 5 kHz); ZOH of a compensator would add a Ts/2 delay (3.6 deg at 200 Hz);
+* the algebraic loop u = v - sum_i D_i B1i(u) - D3 (u - B3(u)) created by the direct
+  feed-through of the Tustin blocks is solved exactly: it is piecewise linear in u, and
+  well-posed (unique root) when every segment slope is positive, which is checked;
+* driver input a_k = B3(u_k) + d_k: the software limit (+-0.2 V) then the zero-mean Gaussian
+  disturbance at the driver input (paper §6.1), held for one sample (ZOH) and applied to the
+  plant.  A linear ``control.StateSpace`` plant is discretised exactly by ZOH.
+
+Sample rate: 5 kHz is 25x the highest compensator poles (200 Hz pole pair, the two-octave lead
+centred at 100 Hz reaches 200 Hz), 125x the 40 Hz crossover, and leaves headroom above the
+gain-stabilised plant modes; the Nyquist frequency (2.5 kHz) is above every mode that the
+loop shape relies on.  Runs never produce NaN/inf: a run whose |u| or |y| exceeds ``blowup``
+is stopped, the rest of its record is held at zero and it is flagged ``diverged``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+import scipy.signal as sps
+
+from ndclab.nonlinear import _ndc_kernel as K
+from ndclab.nonlinear import mechanism_kernel as MK
+from ndclab.nonlinear.architectures import Architecture, as_siso
+from ndclab.nonlinear.lti import freqresp_siso, sparse_realization
+
+__all__ = [
+    "Bank",
+    "LimitCycle",
+    "Result",
+    "detect_limit_cycle",
+    "discretize_bank",
+    "reference_simulation",
+    "simulate",
+    "simulate_batch",
+    "spectral_feedback_db",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class Bank:
+    """Discretised controller bank [C, N11, ..., N1m, TNDC3] as one flat state vector.
+
+    Each block is Tustin-discretised and brought to a sparse similar form
+    (``ndclab.nonlinear.lti.sparse_realization``: real modal, else real Schur); the N states of all
+    blocks are stacked, block i owning states ``offsets[i]:offsets[i + 1]``.  The kernel's
+    update is x <- A x + B inp[blk], and the state part of the controller pre-output is
+    ``Cv @ x`` (v = D[0] e + Cv x).
+
+    Attributes
+    ----------
+    A : numpy.ndarray
+        Block-diagonal state matrix, (N, N).
+    band : numpy.ndarray
+        Sub-, main and super-diagonal of A, (N, 3); used when ``banded`` (every block modal).
+    banded : bool
+        True when A is tridiagonal (all blocks in real modal form).
+    cols : numpy.ndarray
+        Column range [start, stop) of the nonzeros of each row of A, (N, 2).
+    B : numpy.ndarray
+        Input vector, (N,); state r is driven by block ``blk[r]``'s input.
+    Cv : numpy.ndarray
+        Output weights toward v, (N,): +C of C(s), -C of the NDC blocks.
+    D : numpy.ndarray
+        Direct feed-through of each block, (nb,).
+    n, offsets, blk : numpy.ndarray
+        Block orders (nb,), state offsets (nb + 1,), owning block of each state (N,).
+    limits : numpy.ndarray
+        [u11, ..., u1m, B3].
+    breakpoints : numpy.ndarray
+        Sorted +-limits, the kinks of the algebraic-loop function h(u) (u = h^-1(v)).
+    h_at_breakpoints : numpy.ndarray
+        h at the breakpoints (increasing when the loop is well posed).
+    outer_slope : float
+        Slope of h beyond every limit, 1 + D[-1].
+    Ts : float
+        Sample period, s.
+    """
+
+    A: np.ndarray
+    band: np.ndarray
+    banded: bool
+    cols: np.ndarray
+    B: np.ndarray
+    Cv: np.ndarray
+    D: np.ndarray
+    n: np.ndarray
+    offsets: np.ndarray
+    blk: np.ndarray
+    limits: np.ndarray
+    breakpoints: np.ndarray
+    h_at_breakpoints: np.ndarray
+    outer_slope: float
+    Ts: float
+
+
+def _tustin_blocks(arch: Architecture, Ts: float) -> list[ct.StateSpace]:
+    return [ct.c2d(b, Ts, "tustin") if b.nstates else b for b in arch.blocks()]
+
+
+def discretize_bank(arch: Architecture, fs: float, gains: np.ndarray | None = None) -> Bank:
+    """Tustin-discretise the linear parts of ``arch`` and check well-posedness."""
+    if not np.isfinite(fs) or fs <= 0:
+        raise ValueError(f"{fs=} must be positive")
+    Ts = 1.0 / fs
+    blocks = _tustin_blocks(arch, Ts)
+    n = np.array([b.nstates for b in blocks], dtype=np.int64)
+    offsets = np.concatenate([[0], np.cumsum(n)]).astype(np.int64)
+    N = int(offsets[-1])
+    A, B, Cv = np.zeros((N, N)), np.zeros(N), np.zeros(N)
+    D = np.array([float(b.D[0, 0]) for b in blocks])
+    blk = np.repeat(np.arange(len(blocks)), n).astype(np.int64)
+    for i, b in enumerate(blocks):
+        Ai, Bi, Ci = sparse_realization(np.asarray(b.A), np.asarray(b.B)[:, 0],
+                                        np.asarray(b.C)[0])
+        sl = slice(offsets[i], offsets[i + 1])
+        A[sl, sl], B[sl], Cv[sl] = Ai, Bi, (Ci if i == 0 else -Ci)
+    cols = np.zeros((N, 2), dtype=np.int64)
+    for r in range(N):
+        nz = np.flatnonzero(A[r])
+        cols[r] = (nz[0], nz[-1] + 1) if nz.size else (0, 0)
+    rows, cc = np.nonzero(A)
+    banded = bool(rows.size == 0 or np.max(np.abs(rows - cc)) <= 1)
+    band = np.zeros((N, 3))
+    for r in range(N):
+        band[r] = [A[r, r - 1] if r else 0.0, A[r, r], A[r, r + 1] if r + 1 < N else 0.0]
+    lims = arch.limits.astype(float)
+    bp = np.sort(np.concatenate([-lims, lims]))
+    kg = np.ones(len(blocks)) if gains is None else np.asarray(gains, dtype=float)
+    hb = _h(bp, D, lims, kg)
+    _check_well_posed(bp, hb, 1.0 + float(D[-1]))
+    return Bank(A, band, banded, cols, B, Cv, D, n, offsets, blk, lims, bp, hb,
+                1.0 + float(D[-1]), Ts)
+
+
+def _h(u: np.ndarray, D, lims, kg) -> np.ndarray:
+    """h(u) = u + sum_i D_i k_i sat_i(u) + D3 (u - k3 sat3(u)): the loop reads u = h^-1(v)."""
+    u = np.asarray(u, dtype=float)[:, None]
+    sat = np.clip(u, -lims, lims)
+    return (u[:, 0] + sat[:, :-1] @ (D[1:-1] * kg[1:-1])
+            + D[-1] * (u[:, 0] - kg[-1] * sat[:, -1]))
+
+
+def _check_well_posed(bp: np.ndarray, hb: np.ndarray, outer_slope: float) -> None:
+    """Every slope of the piecewise-linear h (between and beyond its kinks) must be positive."""
+    wide = np.diff(bp) > 0
+    mids = ((bp[:-1] + bp[1:]) / 2)[wide]
+    slopes = (np.diff(hb)[wide] / np.diff(bp)[wide])
+    for u, slope in [(bp[-1] + 1.0, outer_slope), *zip(mids, slopes, strict=True)]:
+        if slope <= 1e-12:
+            raise ValueError(f"algebraic loop ill-posed: slope {slope:.3g} at |u| = {abs(u):.3g}"
+                             " (direct feed-through of N1i/TNDC3 too negative)")
+
+
+@dataclass(frozen=True, eq=False)
+class LimitCycle:
+    """A detected sustained oscillation.
+
+    Attributes
+    ----------
+    frequency_hz : float
+        Frequency of the dominant spectral line.
+    amplitude : float
+        Amplitude of the equivalent sinusoid (sqrt(2 x line power)).
+    concentration : float
+        Smallest fraction, over the segments, of the signal variance inside the line.
+    """
+
+    frequency_hz: float
+    amplitude: float
+    concentration: float
+
+
+def _line(x: np.ndarray, fs: float, nper: int, half_width: int) -> tuple[float, float, float]:
+    """Line frequency (power centroid of the peak bins), line power and variance fraction."""
+    f, p = sps.welch(x, fs=fs, nperseg=nper, detrend="constant", window="hann")
+    df = f[1] - f[0]
+    p[0] = 0.0
+    i = int(np.argmax(p))
+    lo, hi = max(0, i - half_width), min(p.size, i + half_width + 1)
+    total = float(np.sum(p) * df)
+    line = float(np.sum(p[lo:hi]) * df)
+    f_c = float(np.sum(f[lo:hi] * p[lo:hi]) / np.sum(p[lo:hi])) if line > 0 else 0.0
+    return f_c, line, (line / total if total > 0 else 0.0)
+
+
+def detect_limit_cycle(y: np.ndarray, fs: float, *, n_segments: int = 2,
+                       resolution_hz: float = 1.0, min_concentration: float = 0.5,
+                       min_amplitude: float = 0.0) -> LimitCycle | None:
+    """Detect a sustained limit cycle: a narrow dominant spectral line in the second half.
+
+    The second half of ``y`` is cut into ``n_segments``; in each, a Welch PSD with
+    ``resolution_hz`` bins is taken.  A limit cycle is declared when in *every* segment
+    (a) the dominant peak carries at least ``min_concentration`` of the variance within
+    +-2 bins (the Hann main lobe), (b) the peak frequency agrees within 2 bins, and (c) the line
+    amplitude stays within a factor 2 (sustained, not a decaying transient).  Justification: a
+    sinusoid puts all its power into the main lobe; broadband noise through a stable loop spreads
+    its power over the loop bandwidth, so >= 50 % inside 5 bins (5 Hz by default) needs a
+    resonance with a half-power bandwidth of a few Hz (damping < ~0.03 at 16 Hz), i.e. a loop
+    at the edge of oscillation; such borderline cases are reported with their concentration.
+    White noise puts about 5/n_bins of its power there.  The default needs >= 8 s at any fs.
+
+    Parameters
+    ----------
+    y : array_like
+        Signal, 1-d.
+    fs : float
+        Sample rate, Hz.
+    n_segments, resolution_hz, min_concentration, min_amplitude
+        Detection settings (see above); ``min_amplitude`` rejects lines below a noise floor.
+
+    Returns
+    -------
+    LimitCycle or None
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(40000) / 5000
+    >>> rng = np.random.default_rng(0)
+    >>> lc = detect_limit_cycle(0.01 * np.sin(2 * np.pi * 63 * t)
+    ...                         + 0.002 * rng.standard_normal(t.size), 5000)
+    >>> round(lc.frequency_hz), round(lc.amplitude, 3)
+    (63, 0.01)
+    >>> detect_limit_cycle(rng.standard_normal(t.size), 5000) is None
+    True
+    """
+    y = np.asarray(y, dtype=float)
+    if y.ndim != 1:
+        raise ValueError(f"y must be 1-d, got shape {y.shape}")
+    if not np.isfinite(fs) or fs <= 0:
+        raise ValueError(f"{fs=} must be positive")
+    if n_segments < 2:
+        raise ValueError(f"{n_segments=} must be >= 2")
+    if not 0 < min_concentration <= 1:
+        raise ValueError(f"{min_concentration=} must be in (0, 1]")
+    half = y[y.size // 2 :]
+    seg_len = half.size // n_segments
+    nper = int(round(fs / resolution_hz))
+    if seg_len < 2 * nper:
+        raise ValueError(f"record too short: {y.size=} samples give segments of {seg_len} < "
+                         f"2 x {nper} (fs / resolution_hz)")
+    if not np.all(np.isfinite(half)):
+        return None
+    res = [_line(half[k * seg_len : (k + 1) * seg_len], fs, nper, 2) for k in range(n_segments)]
+    f0 = np.array([r[0] for r in res])
+    amp = np.sqrt(2 * np.array([r[1] for r in res]))
+    conc = np.array([r[2] for r in res])
+    df = fs / nper
+    if (np.all(conc >= min_concentration) and np.ptp(f0) <= 2 * df and f0.min() > 0
+            and amp.min() >= 0.5 * amp.max() and amp.min() > min_amplitude):
+        return LimitCycle(float(np.median(f0)), float(np.mean(amp)), float(conc.min()))
+    return None
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """Record of one closed-loop run.
+
+    Attributes
+    ----------
+    y : numpy.ndarray
+        Sensor signal, (n_steps,).
+    u : numpy.ndarray
+        Controller output (before the actuator limit), (n_steps,).
+    b : numpy.ndarray
+        NDC nonlinearity outputs [B11(u), ..., B1m(u), B3(u)], (m+1, n_steps).
+    d : numpy.ndarray
+        Disturbance at the driver input, (n_steps,).
+    fs : float
+        Sample rate, Hz.
+    label : str
+        Architecture and level.
+    diverged_at : int
+        First sample at which |u| or |y| exceeded ``blowup`` (record zero from there), or -1.
+    meta : dict
+        Run settings (``Ts``).
+    """
+
+    y: np.ndarray
+    u: np.ndarray
+    b: np.ndarray
+    d: np.ndarray
+    fs: float
+    label: str = ""
+    diverged_at: int = -1
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def diverged(self) -> bool:
+        """True when the run was stopped as unstable."""
+        return self.diverged_at >= 0
+
+    @property
+    def t(self) -> np.ndarray:
+        """Time vector, s."""
+        return np.arange(self.y.size) / self.fs
+
+    def spectrum(self, signal: str = "y", resolution_hz: float = 1.0) -> tuple[np.ndarray,
+                                                                              np.ndarray]:
+        """Welch power spectral density (frequency Hz, PSD unit^2/Hz) of ``y``, ``u`` or ``d``."""
+        x = {"y": self.y, "u": self.u, "d": self.d}.get(signal)
+        if x is None:
+            raise ValueError(f"{signal=} must be 'y', 'u' or 'd'")
+        nper = min(x.size, int(round(self.fs / resolution_hz)))
+        return sps.welch(x, fs=self.fs, nperseg=nper, detrend="constant")
+
+    def limit_cycle(self, **kw) -> LimitCycle | None:
+        """:func:`detect_limit_cycle` on the sensor signal (None for a diverged run)."""
+        return None if self.diverged else detect_limit_cycle(self.y, self.fs, **kw)
+
+    def plot_spectrum(self, ax=None, signal: str = "y", **kw):
+        """Plot the PSD in dB on ``ax`` (log frequency axis); returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        ax = plt.gca() if ax is None else ax
+        f, p = self.spectrum(signal)
+        ax.semilogx(f[1:], 10 * np.log10(np.maximum(p[1:], 1e-300)), label=self.label, **kw)
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel(f"PSD of {signal} (dB/Hz)")
+        return ax
+
+    def plot(self, ax=None, **kw):
+        """Plot the sensor signal against time on ``ax``; returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        ax = plt.gca() if ax is None else ax
+        ax.plot(self.t, self.y, label=self.label, **kw)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("sensor")
+        return ax
+
+
+def _linear_plant(plant, Ts: float):
+    P = as_siso(plant, "plant")
+    if abs(float(P.D[0, 0])) > 0:
+        raise ValueError(f"plant must be strictly proper, got D={float(P.D[0, 0])}")
+    Pd = ct.c2d(P, Ts, "zoh")
+    return np.ascontiguousarray(Pd.A), Pd.B[:, 0].copy(), Pd.C[0].copy()
+
+
+def _disturbance(n: int, d_rms: float, rng, d) -> np.ndarray:
+    if d is not None:
+        d = np.asarray(d, dtype=float)
+        if d.shape != (n,):
+            raise ValueError(f"d has shape {d.shape}, expected ({n},)")
+        if not np.all(np.isfinite(d)):
+            raise ValueError("d must be finite")
+        return d.copy()
+    if not np.isfinite(d_rms) or d_rms < 0:
+        raise ValueError(f"{d_rms=} must be non-negative")
+    if d_rms == 0:
+        return np.zeros(n)
+    rng = np.random.default_rng(rng) if not isinstance(rng, np.random.Generator) else rng
+    return d_rms * rng.standard_normal(n)
+
+
+def _gains(arch: Architecture, gains) -> np.ndarray:
+    if gains is None:
+        return np.ones(arch.m + 2)
+    g = np.asarray(gains, dtype=float)
+    if g.shape != (arch.m + 2,):
+        raise ValueError(f"gains has shape {g.shape}, expected ({arch.m + 2},)")
+    return g
+
+
+def simulate(arch: Architecture, plant, *, duration_s: float = 8.0, fs: float = 5000.0,
+             d_rms: float = 0.0, rng=None, d=None, gains=None,
+             blowup: float = 1e6, label: str | None = None) -> Result:
+    """Simulate the sampled closed loop of ``arch`` around ``plant``.
+
+    Parameters
+    ----------
+    arch : GDNDC, GINDC, PLR, PLRQC or LinearLoop
+        The compensator.
+    plant : KernelMechanism, control.StateSpace or control.TransferFunction
+        The nonlinear voice-coil mechanism (its own kernel, drive clipped at its limit), or a
+        strictly proper continuous linear plant (discretised by ZOH).
+    duration_s, fs : float
+        Record length (s) and sample rate (Hz).
+    d_rms : float
+        RMS of the Gaussian driver-input disturbance (ignored when ``d`` is given); the paper's
+        levels 0-4 are ``ndclab.obrien2019.disturbance_rms(level, fs)``.
+    rng : numpy.random.Generator or int, optional
+        Random source for the disturbance.
+    d : array_like, optional
+        Explicit disturbance sequence, (n_steps,); its length overrides ``duration_s``.
+    gains : array_like, optional
+        Scale factors [k0, k1..km, k3] of [A, B11..B1m, B3] (ones = the true nonlinearities);
+        with very large limits the loop is then the linear loop of Teq under diag(k).
+    blowup : float
+        Divergence threshold on |u| and |y|.
+    label : str, optional
+        Label of the result (default: the architecture kind).
+
+    Returns
+    -------
+    Result
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from ndclab.nonlinear.architectures import LinearLoop
+    >>> s = ct.tf('s')
+    >>> r = simulate(LinearLoop(2.0), 100 / (s + 100), duration_s=0.2, d_rms=0.01, rng=1)
+    >>> r.y.shape, r.diverged
+    ((1000,), False)
+    """
+    if not np.isfinite(duration_s) or duration_s <= 0:
+        raise ValueError(f"{duration_s=} must be positive")
+    if not np.isfinite(blowup) or blowup <= 0:
+        raise ValueError(f"{blowup=} must be positive")
+    kg = _gains(arch, gains)
+    bank = discretize_bank(arch, fs, kg)
+    n = int(round(duration_s * fs)) if d is None else int(np.size(d))
+    dist = _disturbance(n, d_rms, rng, d)
+    y, u = np.zeros(n), np.zeros(n)
+    b = np.zeros((arch.m + 1, n))
+    args = (bank.A, bank.band, bank.banded, bank.cols, bank.B, bank.Cv, bank.D, bank.blk,
+            np.zeros(bank.B.size), bank.limits, kg, bank.breakpoints, bank.h_at_breakpoints,
+            bank.outer_slope)
+    if isinstance(plant, MK.KernelMechanism):
+        p = plant.params_array(bank.Ts)
+        k = K.run_mech(*args, p, plant.initial_state(), dist, blowup, y, u, b)
+    else:
+        Ap, Bp, Cp = _linear_plant(plant, bank.Ts)
+        k = K.run_linear(*args, Ap, Bp, Cp, np.zeros(Bp.size), dist, blowup, y, u, b)
+    lab = arch.kind if label is None else label
+    return Result(y, u, b, dist, float(fs), lab, int(k), {"Ts": bank.Ts})
+
+
+def simulate_batch(archs: Mapping[str, Architecture], plant, *,
+                   levels: Sequence[float] | Mapping[object, float] = (0.001,), rng=None,
+                   **kw) -> dict:
+    """Simulate several architectures at several disturbance levels with common noise.
+
+    ``levels`` are disturbance RMS values (V), or a mapping ``{key: rms}`` (e.g. the paper's
+    levels, ``ndclab.obrien2019.disturbance_levels((0, 1, 4))``).  Every architecture sees the
+    same disturbance sequence at a given level (paired comparison).  Returns
+    ``{(name, key): Result}``; other keywords go to :func:`simulate`.
+    """
+    rng = np.random.default_rng(rng) if not isinstance(rng, np.random.Generator) else rng
+    table = dict(levels) if isinstance(levels, Mapping) else {lev: lev for lev in levels}
+    fs = kw.get("fs", 5000.0)
+    n = int(round(kw.get("duration_s", 8.0) * fs))
+    out = {}
+    for key, rms in table.items():
+        d = _disturbance(n, float(rms), rng, None)
+        for name, arch in archs.items():
+            out[(name, key)] = simulate(arch, plant, d=d, label=f"{name} @ {key}", **kw)
+    return out
+
+
+def _ref_solve_u(v: float, D: np.ndarray, lims: np.ndarray, kg: np.ndarray) -> float:
+    """Independent algebraic-loop solve (bracketing root finder) for the reference loop."""
+    from scipy.optimize import brentq
+
+    def g(u):
+        sat = np.clip(u, -lims, lims)
+        return u - v + np.sum(D[1:-1] * kg[1:-1] * sat[:-1]) + D[-1] * (u - kg[-1] * sat[-1])
+
+    lo, hi = -1.0 - abs(v), 1.0 + abs(v)
+    while g(lo) > 0:
+        lo *= 2
+    while g(hi) < 0:
+        hi *= 2
+    return brentq(g, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=500)
+
+
+def reference_nlsys(arch: Architecture, plant, fs: float = 5000.0,
+                    gains=None) -> ct.NonlinearIOSystem:
+    """The same sampled loop as a python-control discrete ``nlsys`` (slow; for checks).
+
+    Input: the disturbance d; outputs: [y, u]; states: the Tustin controller blocks then the
+    plant (ZOH linear plant, or the mechanism stepped by its own kernel).  The controller
+    blocks are python-control's own ``c2d(..., 'tustin')`` realisations, not the sparse
+    (modal/Schur) forms of :class:`Bank`, and the algebraic loop is solved by a bracketing
+    root finder, so the comparison with :func:`simulate` checks those too.
+    """
+    kg = _gains(arch, gains)
+    bank = discretize_bank(arch, fs, kg)  # validates; its Ts, D and limits are reused
+    blocks = [(np.asarray(b.A), np.asarray(b.B)[:, 0], np.asarray(b.C)[0])
+              for b in _tustin_blocks(arch, bank.Ts)]
+    idx = np.cumsum([0] + [int(k) for k in bank.n])
+    nc = int(idx[-1])
+    if isinstance(plant, MK.KernelMechanism):
+        p = plant.params_array(bank.Ts)
+        n_plant = plant.initial_state().size
+
+        def sensor(xp):
+            return float(MK.mech_output(xp, p))
+
+        def plant_next(xp, a):
+            return MK.mech_step(xp, a, p, bank.Ts)[0]
+    else:
+        Ap, Bp, Cp = _linear_plant(plant, bank.Ts)
+        n_plant = Bp.size
+
+        def sensor(xp):
+            return float(Cp @ xp)
+
+        def plant_next(xp, a):
+            return Ap @ xp + Bp * a
+
+    def control_law(x):
+        y = sensor(x[nc:])
+        v = bank.D[0] * -y + blocks[0][2] @ x[idx[0] : idx[1]]
+        for i in range(1, len(blocks)):
+            v -= blocks[i][2] @ x[idx[i] : idx[i + 1]]
+        return y, _ref_solve_u(float(v), bank.D, bank.limits, kg)
+
+    def upd(t, x, d, params):
+        y, u = control_law(x)
+        sat = np.clip(u, -bank.limits, bank.limits)
+        inp = np.concatenate([[-y], kg[1:-1] * sat[:-1], [u - kg[-1] * sat[-1]]])
+        xn = np.empty_like(x)
+        for i, (A, B, _) in enumerate(blocks):
+            xn[idx[i] : idx[i + 1]] = A @ x[idx[i] : idx[i + 1]] + B * inp[i]
+        xn[nc:] = plant_next(x[nc:], kg[0] * sat[-1] + float(np.squeeze(d)))
+        return xn
+
+    def out(t, x, d, params):
+        return np.array(control_law(x))
+
+    return ct.nlsys(upd, out, inputs=["d"], outputs=["y", "u"], states=nc + n_plant,
+                    dt=bank.Ts, name="ndc_loop")
+
+
+def reference_simulation(arch: Architecture, plant, d: np.ndarray, fs: float = 5000.0,
+                         gains=None) -> tuple[np.ndarray, np.ndarray]:
+    """Run ``reference_nlsys`` with python-control's ``input_output_response``.
+
+    Returns (y, u), each (n_steps,), to compare with :func:`simulate` on the same ``d``.
+    """
+    d = np.asarray(d, dtype=float)
+    sys = reference_nlsys(arch, plant, fs, gains)
+    T = np.arange(d.size) / fs
+    r = ct.input_output_response(sys, T, d[None, :], X0=np.zeros(sys.nstates))
+    return r.outputs[0], r.outputs[1]
+
+
+def spectral_feedback_db(result: Result, plant, resolution_hz: float = 1.0) -> tuple[np.ndarray,
+                                                                                      np.ndarray]:
+    """Measured feedback 10 log10(|P(jw)|^2 S_dd / S_yy) of a closed-loop run, dB per bin.
+
+    ``|P|^2 S_dd`` is the sensor spectrum the same disturbance would give in open loop through
+    the linear model ``plant``; the ratio estimates |1 + T(jw)|^2 from the run (the loop's
+    attenuation of the disturbance, positive dB = feedback, negative = regeneration).  Both
+    spectra are Welch estimates of the same record (``Result.spectrum``, ``resolution_hz``).
+
+    Returns
+    -------
+    f_hz, feedback_db : numpy.ndarray
+        Frequencies (Hz, the zero bin dropped) and the feedback in dB.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from ndclab.nonlinear.architectures import LinearLoop
+    >>> s = ct.tf('s')
+    >>> P = 100 / (s + 100)
+    >>> r = simulate(LinearLoop(3.0), P, duration_s=20.0, d_rms=0.01, rng=1)
+    >>> f, fb = spectral_feedback_db(r, P)
+    >>> round(float(np.mean(fb[(f >= 1) & (f <= 5)])))  # 20 log10(1 + 3) = 12.04
+    12
+    """
+    if not isinstance(result, Result):
+        raise TypeError(f"result must be a Result, got {type(result)}")
+    P = as_siso(plant, "plant")
+    f, syy = result.spectrum("y", resolution_hz)
+    _, sdd = result.spectrum("d", resolution_hz)
+    f, syy, sdd = f[1:], syy[1:], sdd[1:]
+    if not np.all(syy > 0) or not np.all(sdd > 0):
+        raise ValueError("the run must have a nonzero disturbance and sensor signal")
+    pw = np.abs(freqresp_siso(P, 2j * np.pi * f)) ** 2
+    return f, 10 * np.log10(pw * sdd / syy)

@@ -1,0 +1,604 @@
+"""Surrogate US-R voice-coil plant P(s), its imperfect mechanism, input domains and disturbances.
+
+Surrogate: reconstructed from the text of O'Brien & O'Brien (2019) §6.1-6.5; the paper's
+Table 1 (pole-zero-gain model of P) is not available, so every number here is a documented
+choice that reproduces the properties the text states, not a printed value.
+
+Units: drive ``u`` in volts at the actuator driver input; sensor signal ``y`` in volts (a
+position sensor of ``sensor_v_per_m`` V/m after the sensor electronics).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field, replace
+
+import control
+import numpy as np
+
+from ndclab.nonlinear import mechanism_kernel as _mk
+from ndclab.nonlinear.loopshape import zpk_hz
+
+__all__ = [
+    "Mechanism",
+    "surrogate_plant",
+    "simulate_open_loop",
+    "InputDomains",
+    "DEFAULT_EPS1_V",
+    "choose_eps1",
+    "identify_at_rms",
+    "DiminishingModels",
+    "fit_diminishing_models",
+    "DISTURBANCE_LEVELS_VRMS",
+    "disturbance_rms", "disturbance_levels",
+    "disturbance",
+    "ModulusShape",
+    "modulus_shape",
+]
+
+_TWO_PI = 2.0 * np.pi
+_M = 0.05
+_C = _TWO_PI * 60.0 * _M
+_K = _C * _TWO_PI * 0.5
+
+
+@dataclass(frozen=True)
+class Mechanism:
+    """Surrogate voice-coil mechanism: drive -> saturation -> force -> mass + spring with
+    Dahl friction -> position sensor -> rest of P (sensor lag, helical spring, modes).
+
+    Surrogate: reconstructed from the text of O'Brien & O'Brien (2019) §6.3-6.5; the paper's
+    Table 1 is not available. With ``friction_n = 0`` the mechanism is exactly linear and its
+    transfer function is :meth:`linear_plant` (= :func:`surrogate_plant`).
+
+    Choices (all surrogate):
+
+    * mass 0.05 kg; viscous damping c = 2 pi 60 Hz * m (mostly the back-EMF of a voltage-driven
+      coil, c = kf^2/R): the mechanical pole c/m at 60 Hz is the first pole of the third-order
+      roll-off "starting in the 50-100 Hz interval" (§6.3);
+    * spring k = c * 2 pi 0.5 Hz: the other mechanical pole, k/c = 0.5 Hz, so that the response
+      is first order (-20 dB/dec) from 0.5 Hz to 60 Hz, the "roughly first-order slope" of
+      §6.5, and m, c, k are heavily overdamped (zeta = 5.5);
+    * rest of P (unity DC gain): a real pole at 100 Hz (sensor electronics, third pole of the
+      roll-off); the helical-spring zero-pole pair, zeros at 75 Hz and poles at 85 Hz,
+      zeta 0.15 (§6.5, "the zero-pole combination at 80 Hz"); lightly damped modes at 380 Hz
+      (zeta 0.02, zeros at 450 Hz) and 850 Hz (zeta 0.015, zeros at 1 kHz), which the
+      controller must gain-stabilise (§6.3);
+    * LuGre friction without micro-damping (sigma1 = 0; its viscous term is c): friction
+      force sigma0*z, dz/dt = v - sigma0 |v| z / g(v), g(v) = Fc + (Fs - Fc) exp(-(v/vs)^2).
+      This is the Dahl model (pre-sliding stiffness sigma0, Coulomb level Fc; the paper's
+      reference [20] found Dahl the most suitable friction model for compensation) with a
+      Stribeck breakaway level Fs > Fc. Plain Dahl (Fs = Fc) cannot give both shapes of Fig. 7
+      at once: tuned for a stuck, nearly zero-slope 0.01 Vrms response it loses ~9 dB at
+      0.05 Vrms, tuned for a few dB at 0.05 Vrms the 0.01 Vrms slope stays near -4 dB/oct.
+      The breakaway keeps small drives in pre-sliding (spring-like, zero slope up to
+      sigma0/c ~ 170 Hz) while sliding motion sees only the small Coulomb level, whose
+      equivalent viscous damping ~ Fc/rms(v) gives the "gain shift" at 0.05-0.2 Vrms.
+      sigma1 = 0 since micro-damping only adds damping in pre-sliding, which Fig. 7 does not
+      show. Fc = 8 mN, Fs = 50 mN, vs = 0.3 mm/s, sigma0 = 20 kN/m were tuned by white-noise
+      identification at 5 kHz (8 s records) to: 0.01 Vrms slope -0.8 dB/oct over 10-50 Hz
+      (P: -7.8); deficits vs P over 16-24 Hz of 17.6 / 5.4 / 2.3 / 1.1 / 0.5 / 0.3 dB at
+      0.01 / 0.05 / 0.1 / 0.2 / 0.4 / 0.6 Vrms; all within 0.4 dB of P over 300-600 Hz;
+    * saturation at +-0.2 V (B3, "the limit of the voice coil", §6.6).
+
+    Attributes
+    ----------
+    mass_kg, damping_ns_per_m, spring_n_per_m : float
+        Moving mass, viscous damping (incl. back-EMF) and spring stiffness.
+    force_per_volt : float
+        Drive-to-force constant (N/V).
+    sensor_v_per_m : float
+        Position sensor gain (V/m) at DC.
+    friction_n : float
+        Coulomb (sliding) friction level Fc (N); 0 disables friction.
+    breakaway_n : float
+        Breakaway (static) friction level Fs >= Fc (N).
+    stribeck_m_per_s : float
+        Stribeck velocity vs (m/s).
+    presliding_n_per_m : float
+        Pre-sliding stiffness sigma0 (N/m).
+    u_limit_v : float
+        Drive saturation (V); ``np.inf`` removes it.
+    rest_zeros, rest_poles : tuple
+        Rest of P as ``loopshape.zpk_hz`` factors (Hz or (Hz, zeta)), unity DC gain.
+    max_substep_s : float
+        Largest integration sub-step (s) of the kernel.
+    """
+
+    mass_kg: float = _M
+    damping_ns_per_m: float = _C
+    spring_n_per_m: float = _K
+    force_per_volt: float = 1.25
+    sensor_v_per_m: float = 1000.0
+    friction_n: float = 0.008
+    breakaway_n: float = 0.05
+    stribeck_m_per_s: float = 3e-4
+    presliding_n_per_m: float = 20000.0
+    u_limit_v: float = 0.2
+    rest_zeros: tuple = field(default=((75.0, 0.15), (450.0, 0.02), (1000.0, 0.02)))
+    rest_poles: tuple = field(default=(100.0, (85.0, 0.15), (380.0, 0.02), (850.0, 0.015)))
+    max_substep_s: float = 5e-5
+
+    def __post_init__(self):
+        for name in ("mass_kg", "damping_ns_per_m", "force_per_volt", "sensor_v_per_m",
+                     "u_limit_v", "max_substep_s", "stribeck_m_per_s"):
+            val = getattr(self, name)
+            if not (float(val) > 0.0):
+                raise ValueError(f"{name}={val!r} must be positive")
+        for name in ("spring_n_per_m", "friction_n", "breakaway_n", "presliding_n_per_m"):
+            val = getattr(self, name)
+            if not (np.isfinite(val) and float(val) >= 0.0):
+                raise ValueError(f"{name}={val!r} must be non-negative and finite")
+        if self.breakaway_n < self.friction_n:
+            raise ValueError(f"breakaway_n={self.breakaway_n!r} must be >= "
+                             f"friction_n={self.friction_n!r}")
+
+    def rest_of_plant(self) -> control.StateSpace:
+        """R(s): sensor lag, helical-spring pair and high-frequency modes (unity DC gain)."""
+        return self._rest
+
+    @functools.cached_property
+    def _rest(self) -> control.StateSpace:
+        # built once per mechanism: every simulation asks for it, a live panel several times
+        return zpk_hz(list(self.rest_zeros), list(self.rest_poles), 1.0)
+
+    def _mass(self, extra_stiffness: float = 0.0) -> control.StateSpace:
+        m, c = self.mass_kg, self.damping_ns_per_m
+        k = self.spring_n_per_m + extra_stiffness
+        g = self.force_per_volt * self.sensor_v_per_m
+        # states [q, v] scaled by the sensor gain so that the output is volts
+        return control.ss([[0.0, 1.0], [-k / m, -c / m]], [[0.0], [g / m]], [[1.0, 0.0]], 0.0)
+
+    def linear_plant(self) -> control.StateSpace:
+        """Friction-free model drive (V) -> sensor (V): the mid-range (U2) plant P(s)."""
+        return control.series(self._mass(), self.rest_of_plant())
+
+    def presliding_plant(self) -> control.StateSpace:
+        """Small-signal model with friction replaced by its pre-sliding spring sigma0 (U1 limit)."""
+        return control.series(self._mass(self.presliding_n_per_m), self.rest_of_plant())
+
+    def params_array(self, dt: float) -> np.ndarray:
+        """Plain parameter array for the kernel at sample period `dt` (s); see ``_mech_kernel``.
+
+        Examples
+        --------
+        >>> p = Mechanism().params_array(2e-4)
+        >>> int(p[1]), Mechanism().initial_state().shape
+        (4, (10,))
+        """
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"{dt=} must be positive")
+        nsub = max(1, int(np.ceil(dt / self.max_substep_s - 1e-9)))
+        Rd = control.c2d(self.rest_of_plant(), dt / nsub, "zoh")
+        nr = Rd.nstates
+        head = np.array([dt, nsub, self.mass_kg, self.damping_ns_per_m, self.spring_n_per_m,
+                         self.force_per_volt, self.sensor_v_per_m, self.friction_n,
+                         self.breakaway_n, self.stribeck_m_per_s, self.presliding_n_per_m,
+                         self.u_limit_v, nr], float)
+        return _mk.pack_params(head, np.asarray(Rd.A), np.asarray(Rd.B)[:, 0],
+                               np.asarray(Rd.C)[0], float(np.asarray(Rd.D)[0, 0]))
+
+    def initial_state(self) -> np.ndarray:
+        """Zero state (at rest, no friction stress): ``[q, v, z, r...]``."""
+        return np.zeros(3 + self.rest_of_plant().nstates)
+
+
+def surrogate_plant() -> control.StateSpace:
+    """Surrogate plant P(s) of the US-R voice coil: drive (V) -> sensor signal (V).
+
+    Surrogate: reconstructed from the text of O'Brien & O'Brien (2019) §6.3-6.5; the paper's
+    Table 1 is not available. P is the friction-free linear model of :class:`Mechanism`
+    (9 states): first-order slope from 0.5 Hz to 60 Hz, poles at 60 Hz (mechanical) and
+    100 Hz (sensor) for the third-order roll-off, the helical-spring zero-pole pair (zeros
+    75 Hz, poles 85 Hz, zeta 0.15), and lightly damped modes at 380 Hz and 850 Hz.
+
+    Returns
+    -------
+    control.StateSpace
+        One input (actuator drive, V), one output (sensor signal, V); strictly proper.
+
+    Examples
+    --------
+    >>> P = surrogate_plant()
+    >>> P.nstates, round(float(abs(P(2j * np.pi * 10.0))), 3)
+    (9, 1.039)
+    """
+    return Mechanism().linear_plant()
+
+
+def simulate_open_loop(mech: Mechanism, u, fs: float) -> np.ndarray:
+    """Sensor response (V) of `mech` from rest to drive record `u` (V), sampled at `fs` (Hz).
+
+    The drive is held over each period (ZOH); ``y[k]`` is measured before ``u[k]`` is applied.
+
+    Examples
+    --------
+    >>> y = simulate_open_loop(Mechanism(friction_n=0.0), np.full(25000, 0.01), 5000.0)
+    >>> round(float(y[-1] / 0.01), 2), round(float(surrogate_plant().dcgain()), 2)
+    (21.11, 21.11)
+    """
+    if not isinstance(mech, Mechanism):
+        raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
+    if not (np.isfinite(fs) and fs > 0):
+        raise ValueError(f"{fs=} must be positive")
+    u = np.ascontiguousarray(np.asarray(u, dtype=float))
+    if u.ndim != 1:
+        raise ValueError(f"u must be one-dimensional, got shape {u.shape}")
+    if not np.all(np.isfinite(u)):
+        raise ValueError("u must be finite")
+    dt = 1.0 / float(fs)
+    y, _ = _mk.mech_run(mech.initial_state(), u, mech.params_array(dt), dt)
+    return y
+
+
+# ----------------------------------------------------------------------------- input domains
+#: eps1 (V): ``choose_eps1(Mechanism(), rng=seed)`` gives 0.040-0.041 V for seeds 0-2 (the
+#: drive rms at which the modulus over 5-50 Hz recovers to within 6 dB of the 0.5 Vrms one).
+#: 20 % of the 0.2 V range; the paper's PLR limits (0.003-0.014 V) all lie inside U1.
+DEFAULT_EPS1_V = 0.04
+
+@dataclass(frozen=True)
+class InputDomains:
+    """Actuator input domains of §3: U1 = {|u| <= eps1}, U2 = {eps1 < |u| <= act}, U3 = {|u| > act}.
+
+    Attributes
+    ----------
+    eps1 : float
+        Width of U1 (V): below it the mechanism imperfections dominate (see :func:`choose_eps1`).
+    act : float
+        Actuator limit (V), 0.2 V for the voice coil (B3).
+    """
+
+    eps1: float = DEFAULT_EPS1_V
+    act: float = 0.2
+
+    def __post_init__(self):
+        if not (np.isfinite(self.act) and self.act > 0):
+            raise ValueError(f"act={self.act!r} must be positive")
+        if not (0.0 < self.eps1 < self.act):
+            raise ValueError(f"eps1={self.eps1!r} must satisfy 0 < eps1 < act={self.act!r}")
+
+    def classify(self, u) -> np.ndarray:
+        """Domain index 1, 2 or 3 of each sample of `u` (int8 array of the same shape).
+
+        Examples
+        --------
+        >>> InputDomains(0.05, 0.2).classify([0.01, -0.1, 0.3, 0.05])
+        array([1, 2, 3, 1], dtype=int8)
+        """
+        a = np.abs(np.asarray(u, dtype=float))
+        if not np.all(np.isfinite(a)):
+            raise ValueError("u must be finite")
+        out = np.full(a.shape, 2, dtype=np.int8)
+        out[a <= self.eps1] = 1
+        out[a > self.act] = 3
+        return out
+
+    def fractions(self, u) -> tuple[float, float, float]:
+        """Fractions of the samples of `u` in U1, U2, U3."""
+        c = self.classify(u).ravel()
+        if c.size == 0:
+            raise ValueError("u must not be empty")
+        return tuple(float(np.mean(c == k)) for k in (1, 2, 3))
+
+
+def _rng(rng) -> np.random.Generator:
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
+        return np.random.default_rng(int(rng))
+    raise TypeError(f"rng must be a numpy Generator or an int seed, got {type(rng).__name__}")
+
+
+def identify_at_rms(mech: Mechanism, rms_v: float, *, rng, fs: float = 5000.0,
+                    duration_s: float = 8.0, nperseg: int | None = None,
+                    saturate: bool = False):
+    """Open-loop white-noise identification of `mech` at drive level `rms_v` (Vrms), as Fig. 7.
+
+    A zero-mean Gaussian drive (independent samples, rms `rms_v`, held over each period) is
+    applied from rest; the H1 estimate comes from ``ndclab.linear.frf.estimate_frf``. The paper
+    identified up to 0.6 Vrms, three times the 0.2 V limit, which §6.1 says is "set in
+    software" on the control signal: the test signal did not pass through it. The saturation is
+    therefore removed unless ``saturate=True``.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    rms_v : float
+        Drive rms (V), positive.
+    rng : numpy.random.Generator or int
+        Random source (an int is a seed).
+    fs : float
+        Sample rate (Hz), 5 kHz by default (the rate of :mod:`ndclab.nonlinear.ndcsim`).
+    duration_s : float
+        Record length (s).
+    nperseg : int, optional
+        Welch segment; default ``fs/2`` samples (2 Hz resolution).
+    saturate : bool
+        Keep the ``u_limit_v`` saturation in the identification path.
+
+    Returns
+    -------
+    ndclab.linear.frf.FrfEstimate
+
+    Examples
+    --------
+    >>> est = identify_at_rms(Mechanism(), 0.5, rng=1, duration_s=2.0)
+    >>> i = np.argmin(abs(est.freq_hz - 20.0))
+    >>> P20 = abs(surrogate_plant()(2j * np.pi * est.freq_hz[i]))
+    >>> bool(abs(20 * np.log10(abs(est.H[i]) / P20)) < 1.5)
+    True
+    """
+    from ndclab.linear.frf import estimate_frf
+
+    if not isinstance(mech, Mechanism):
+        raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
+    if not (np.isfinite(rms_v) and rms_v > 0):
+        raise ValueError(f"{rms_v=} must be positive")
+    if not (np.isfinite(fs) and fs > 0):
+        raise ValueError(f"{fs=} must be positive")
+    if not (np.isfinite(duration_s) and duration_s > 0):
+        raise ValueError(f"{duration_s=} must be positive")
+    gen = _rng(rng)
+    n = int(round(duration_s * fs))
+    seg = min(n, int(round(fs / 2))) if nperseg is None else int(nperseg)
+    m = mech if saturate else replace(mech, u_limit_v=np.inf)
+    u = float(rms_v) * gen.standard_normal(n)
+    y = simulate_open_loop(m, u, fs)
+    return estimate_frf(u, y, fs, nperseg=seg)
+
+
+def _band_db(est, f_band) -> float:
+    k = (est.freq_hz >= f_band[0]) & (est.freq_hz <= f_band[1])
+    return float(np.mean(20.0 * np.log10(np.abs(est.H[k]))))
+
+
+def _check_band(f_band) -> tuple[float, float]:
+    lo, hi = (float(v) for v in f_band)
+    if not (0 < lo < hi and np.isfinite(hi)):
+        raise ValueError(f"{f_band=} must be (f_lo, f_hi) with 0 < f_lo < f_hi")
+    return lo, hi
+
+
+def choose_eps1(mech: Mechanism, *, rng, tol_db: float = 6.0,
+                rms_grid: tuple = (0.01, 0.02, 0.05, 0.1, 0.2), ref_rms: float = 0.5,
+                f_band: tuple = (5.0, 50.0), fs: float = 5000.0, duration_s: float = 8.0) -> float:
+    """Width eps1 of U1: the drive rms at which the identified modulus recovers to `tol_db`.
+
+    The mean dB modulus over `f_band` (the control band) is measured at each rms of `rms_grid`
+    and at the mid-range `ref_rms`; eps1 is where the deficit crosses `tol_db`, interpolated
+    linearly in (log rms, dB). With the defaults this gives :data:`DEFAULT_EPS1_V`.
+
+    Examples
+    --------
+    >>> e = choose_eps1(Mechanism(), rng=0, rms_grid=(0.02, 0.05, 0.1), duration_s=4.0)
+    >>> bool(0.03 < e < 0.06)
+    True
+    """
+    if not (np.isfinite(tol_db) and tol_db > 0):
+        raise ValueError(f"{tol_db=} must be positive")
+    grid = np.sort(np.asarray(rms_grid, dtype=float))
+    if grid.size < 2 or np.any(~(grid > 0)):
+        raise ValueError(f"{rms_grid=} must hold at least two positive rms values")
+    band = _check_band(f_band)
+    gen = _rng(rng)
+    ref = _band_db(identify_at_rms(mech, ref_rms, rng=gen, fs=fs, duration_s=duration_s), band)
+    deficit = np.array([ref - _band_db(identify_at_rms(mech, r, rng=gen, fs=fs,
+                                                       duration_s=duration_s), band)
+                        for r in grid])
+    idx = np.nonzero((deficit[:-1] > tol_db) & (deficit[1:] <= tol_db))[0]
+    if idx.size == 0:
+        raise ValueError(f"deficit {np.round(deficit, 2)} dB never crosses {tol_db=} "
+                         f"on {rms_grid=}")
+    i = int(idx[-1])
+    t = (deficit[i] - tol_db) / (deficit[i] - deficit[i + 1])
+    return float(np.exp(np.log(grid[i]) + t * np.log(grid[i + 1] / grid[i])))
+
+
+@dataclass(frozen=True, eq=False)
+class DiminishingModels:
+    """U1 plant models P1..Pm of diminishing low-frequency modulus (for PLR, §4.3 and §6.7).
+
+    Each Pi is ``g_i * P`` (P the linear model), g_i fitted in the least-squares sense to the
+    log modulus of a white-noise identification at ``rms_v[i]`` over ``f_band``: the paper
+    reports that in this range "the imperfections of the plant primarily affect a gain shift"
+    (§6.5). Residuals are kept so that the fit quality can be checked. ``ndclab.linear.frf.fit_tf``
+    (a polynomial Sanathanan-Koerner fit) is not used: a 9-pole polynomial fit of noisy,
+    nonlinear data is ill-conditioned, and a gain-shifted P keeps the N1i of PLR simple.
+
+    Attributes
+    ----------
+    rms_v : tuple of float
+        Identification levels, decreasing.
+    gain_db : tuple of float
+        Fitted 20 log10 g_i (decreasing).
+    residual_db : tuple of float
+        RMS dB misfit over the band of each fit.
+    models : tuple of control.StateSpace
+        ``g_i * P``.
+    estimates : tuple of FrfEstimate
+        The identifications (usable directly as frequency-response data).
+    f_band : tuple of float
+    """
+
+    rms_v: tuple
+    gain_db: tuple
+    residual_db: tuple
+    models: tuple
+    estimates: tuple
+    f_band: tuple
+
+
+def fit_diminishing_models(mech: Mechanism, *, rng, rms_v: tuple = (0.2, 0.1, 0.05, 0.02),
+                           f_band: tuple = (5.0, 50.0), fs: float = 5000.0,
+                           duration_s: float = 8.0) -> DiminishingModels:
+    """Identify `mech` at each of `rms_v` and fit gain-shifted copies of P (see
+    :class:`DiminishingModels`).
+
+    Examples
+    --------
+    >>> dm = fit_diminishing_models(Mechanism(), rng=0, rms_v=(0.1, 0.02), duration_s=2.0)
+    >>> dm.gain_db[0] > dm.gain_db[1], len(dm.models)
+    (True, 2)
+    """
+    levels = tuple(float(r) for r in rms_v)
+    if not levels or any(not (r > 0) for r in levels):
+        raise ValueError(f"{rms_v=} must be positive rms values")
+    if any(a <= b for a, b in zip(levels[:-1], levels[1:], strict=False)):
+        raise ValueError(f"{rms_v=} must be strictly decreasing")
+    band = _check_band(f_band)
+    gen = _rng(rng)
+    P = mech.linear_plant()
+    gains, res, models, ests = [], [], [], []
+    for r in levels:
+        est = identify_at_rms(mech, r, rng=gen, fs=fs, duration_s=duration_s)
+        k = (est.freq_hz >= band[0]) & (est.freq_hz <= band[1])
+        err = 20 * np.log10(np.abs(est.H[k])) - 20 * np.log10(
+            np.abs(np.asarray(P(2j * np.pi * est.freq_hz[k])).ravel()))
+        g = float(np.mean(err))
+        gains.append(g)
+        res.append(float(np.sqrt(np.mean((err - g) ** 2))))
+        models.append(P * (10 ** (g / 20)))
+        ests.append(est)
+    return DiminishingModels(levels, tuple(gains), tuple(res), tuple(models), tuple(ests), band)
+
+
+# ----------------------------------------------------------------------------- disturbances
+#: Disturbance levels 0-4 of §6.1: rms (V) of the zero-mean Gaussian driver-input signal at
+#: fs = 5 kHz (white, independent samples). Surrogate choice: the paper gives no values. They
+#: were set through the linear loop of P and the §6.4 C(s) (u = -T/(1+T) d, u_rms = 0.29 d_rms
+#: at 5 kHz) so that the *control input* falls where §6.1 says, with eps1 = 0.04 V:
+#: Level 0 (u ~ 3 mV) and 1 (u ~ 9 mV) in U1; Level 2 (u ~ 29 mV) in U1 and U2; Level 3
+#: (u ~ 87 mV) principally in U2; Level 4 (u ~ 0.2 V) beyond +-0.2 V about a third of the time.
+DISTURBANCE_LEVELS_VRMS = (0.01, 0.03, 0.1, 0.3, 0.7)
+_FS_REF = 5000.0
+
+
+def disturbance_rms(level: int, fs: float = _FS_REF) -> float:
+    """Driver-input rms (V) of disturbance `level` (0-4) at sample rate `fs`.
+
+    The level fixes the power spectral density, so the rms scales as ``sqrt(fs / 5 kHz)``.
+
+    Examples
+    --------
+    >>> disturbance_rms(3), round(disturbance_rms(3, fs=1250.0), 3)
+    (0.3, 0.15)
+    """
+    if isinstance(level, bool) or not isinstance(level, (int, np.integer)):
+        raise TypeError(f"level must be an int 0-4, got {level!r}")
+    if not 0 <= int(level) < len(DISTURBANCE_LEVELS_VRMS):
+        raise ValueError(f"{level=} must be 0, 1, 2, 3 or 4")
+    if not (np.isfinite(fs) and fs > 0):
+        raise ValueError(f"{fs=} must be positive")
+    return float(DISTURBANCE_LEVELS_VRMS[int(level)] * np.sqrt(fs / _FS_REF))
+
+
+def disturbance_levels(levels=(0, 1, 2, 3, 4), fs: float = _FS_REF) -> dict[int, float]:
+    """``{level: rms}`` of the disturbance levels at `fs`, for ``ndcsim.simulate_batch``.
+
+    Examples
+    --------
+    >>> disturbance_levels((0, 4))
+    {0: 0.01, 4: 0.7}
+    """
+    return {int(lev): disturbance_rms(lev, fs) for lev in levels}
+
+
+def disturbance(level: int, n: int, fs: float, rng) -> np.ndarray:
+    """Zero-mean Gaussian disturbance record (V) of `level`, `n` samples at `fs`, shape (n,).
+
+    Examples
+    --------
+    >>> d = disturbance(2, 50000, 5000.0, rng=0)
+    >>> d.shape, round(float(d.std()), 2)
+    ((50000,), 0.1)
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"{n=} must be a non-negative int")
+    sigma = disturbance_rms(level, fs)
+    return sigma * _rng(rng).standard_normal(int(n))
+
+
+# ----------------------------------------------------------------------------- Fig. 7 shapes
+@dataclass(frozen=True)
+class ModulusShape:
+    """Shape measures of one identified modulus against a reference (the §6.5 / Fig. 7 claims).
+
+    Attributes
+    ----------
+    deficit_db : float
+        Mean over `deficit_band` of ``20 log10 |ref| - 20 log10 |H|`` (positive: H is lower).
+    deficit_se_db : float
+        Standard error of `deficit_db` from the estimator's random error: the per-bin dB error
+        ``(20 / ln 10) * relative_std`` (Bendat & Piersol eq. 9.90), rms over the band, divided
+        by sqrt(bins) (bins treated as independent).
+    slope_db_per_oct : float
+        Least-squares slope of ``20 log10 |H|`` against ``log2 f`` over `slope_band`.
+    hf_deficit_db : float
+        As `deficit_db`, over `hf_band` (above the band where imperfections act).
+    deficit_band, slope_band, hf_band : tuple of float
+        The bands (Hz).
+    """
+
+    deficit_db: float
+    deficit_se_db: float
+    slope_db_per_oct: float
+    hf_deficit_db: float
+    deficit_band: tuple
+    slope_band: tuple
+    hf_band: tuple
+
+
+def _ref_db(reference, est, k) -> np.ndarray:
+    from ndclab.linear.frf import FrfEstimate
+
+    if isinstance(reference, FrfEstimate):
+        if reference.freq_hz.shape != est.freq_hz.shape or not np.allclose(
+                reference.freq_hz, est.freq_hz, rtol=1e-12, atol=0.0):
+            raise ValueError("reference FrfEstimate must share the frequency grid of est")
+        return 20.0 * np.log10(np.abs(reference.H[k]))
+    if isinstance(reference, control.LTI):
+        return 20.0 * np.log10(np.abs(np.asarray(
+            reference(2j * np.pi * est.freq_hz[k])).ravel()))
+    raise TypeError(f"reference must be an FrfEstimate or a python-control LTI system, "
+                    f"got {type(reference).__name__}")
+
+
+def modulus_shape(est, reference, *, deficit_band: tuple = (16.0, 24.0),
+                  slope_band: tuple = (10.0, 50.0),
+                  hf_band: tuple = (300.0, 600.0)) -> ModulusShape:
+    """Deficit, slope and high-frequency deficit of identification `est` against `reference`.
+
+    `reference` is the linear model P (a python-control system) or another
+    :class:`ndclab.linear.frf.FrfEstimate` on the same frequency grid (e.g. the mid-range one).
+    The default bands are those used to tune :class:`Mechanism`.
+
+    Examples
+    --------
+    >>> est = identify_at_rms(Mechanism(friction_n=0.0, breakaway_n=0.0), 0.1, rng=0,
+    ...                       duration_s=2.0)
+    >>> sh = modulus_shape(est, surrogate_plant())
+    >>> bool(abs(sh.deficit_db) < 3 * sh.deficit_se_db + 0.2), round(sh.slope_db_per_oct)
+    (True, -8)
+    """
+    from ndclab.linear.frf import FrfEstimate
+
+    if not isinstance(est, FrfEstimate):
+        raise TypeError(f"est must be an FrfEstimate, got {type(est).__name__}")
+    if est.H.ndim != 1:
+        raise ValueError(f"est must be single-output, got H.shape={est.H.shape}")
+    bands = [_check_band(b) for b in (deficit_band, slope_band, hf_band)]
+    sel = []
+    for b in bands:
+        k = (est.freq_hz >= b[0]) & (est.freq_hz <= b[1])
+        if np.count_nonzero(k) < 2:
+            raise ValueError(f"band {b} holds fewer than two frequencies of est")
+        sel.append(k)
+    mag = 20.0 * np.log10(np.abs(est.H))
+    d_k = _ref_db(reference, est, sel[0]) - mag[sel[0]]
+    hf_k = _ref_db(reference, est, sel[2]) - mag[sel[2]]
+    se_bin = 20.0 / np.log(10.0) * est.relative_std()[sel[0]]
+    se = float(np.sqrt(np.sum(se_bin ** 2)) / se_bin.size)
+    slope = float(np.polyfit(np.log2(est.freq_hz[sel[1]]), mag[sel[1]], 1)[0])
+    return ModulusShape(float(np.mean(d_k)), se, slope, float(np.mean(hf_k)),
+                        *(tuple(b) for b in bands))

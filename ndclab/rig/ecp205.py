@@ -1,0 +1,314 @@
+"""ECP Model 205 torsional plant: hardware gain, physical parameters and python-control models."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import control
+import numpy as np
+
+from ndclab.rig.units import COUNTS_PER_REV
+
+__all__ = [
+    "KC",
+    "KAKTKP",
+    "KE",
+    "KS",
+    "WEIGHT_MASS_KG",
+    "WEIGHT_RADIUS_M",
+    "khw_nominal",
+    "PlantParams",
+    "brass_weight_inertia",
+    "manual_plant",
+    "plant_matrices",
+    "plant_ss",
+    "plant_tf_modal",
+]
+
+# Appendix A.1i, "Plant Model Builder": kc=10/32768; kaktkp=0.70; ke=16000/2/pi; ks=32;
+# khw=kc*kaktkp*ke*ks.
+KC = 10.0 / 32768.0  #: DAC gain (V per DAC count).
+KAKTKP = 0.70  #: amplifier x torque constant x pulley ratio (N·m/V).
+KE = COUNTS_PER_REV / (2.0 * math.pi)  #: encoder gain (counts/rad).
+KS = 32.0  #: controller software gain (DAC counts per unit of control effort).
+
+WEIGHT_MASS_KG = 0.5  #: one brass weight (ECP manual: 500 g).
+WEIGHT_RADIUS_M = 0.025  #: radius of one brass weight (5.0 cm diameter).
+
+# Unloaded disk inertias, §6.1i answers: "J_d1 = 0.0024 kg-m^2" (lower, driven disk, includes
+# the drive train) and "J_d2 = 0.0019 kg-m^2" (upper disk; the middle disk is assumed equal).
+_JD_LOWER = 0.0024
+_JD_UPPER = 0.0019
+
+
+def khw_nominal() -> float:
+    """Nominal hardware gain ``khw = kc * kaktkp * ke * ks`` (N·m·counts/rad per unit effort).
+
+    Examples
+    --------
+    >>> round(khw_nominal(), 2)
+    17.41
+    """
+    return KC * KAKTKP * KE * KS
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """Physical parameters of one Model 205 configuration (SI, angles in rad, gain in counts).
+
+    Attributes
+    ----------
+    config : int
+        Plant number of Fig. 6.1-2i: 1 (one disk), 2 (disks 1 and 2), 3 (disks 1, 2, 3).
+    J1, J2, J3 : float
+        Disk inertias (kg·m²); the disks a configuration lacks must be 0.
+    c1, c2, c3 : float
+        Viscous friction coefficients (N·m·s/rad), >= 0.
+    k1, k2 : float
+        Torsional stiffness between disks 1-2 and 2-3 (N·m/rad); absent springs are 0.
+    khw : float
+        Hardware gain, so that the rigid body is ``theta_counts / u = khw / (J s^2)``.
+    """
+
+    config: int
+    J1: float
+    J2: float = 0.0
+    J3: float = 0.0
+    c1: float = 0.0
+    c2: float = 0.0
+    c3: float = 0.0
+    k1: float = 0.0
+    k2: float = 0.0
+    khw: float = 17.4
+
+    def __post_init__(self) -> None:
+        if isinstance(self.config, bool) or not isinstance(self.config, int | np.integer):
+            raise TypeError(f"config={self.config!r} must be an int")
+        if self.config not in (1, 2, 3):
+            raise ValueError(f"config={self.config!r} must be 1, 2 or 3")
+        names = ("J1", "J2", "J3", "c1", "c2", "c3", "k1", "k2", "khw")
+        for name in names:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+                raise TypeError(f"{name}={value!r} must be a real number")
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f"{name}={value!r} must be finite and non-negative")
+            object.__setattr__(self, name, float(value))
+        n = self.config
+        present = {"J1": 1, "J2": 2, "J3": 3, "k1": 2, "k2": 3, "khw": 1}
+        for name, needs in present.items():
+            if n >= needs and not getattr(self, name) > 0:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be positive for {n=}")
+        absent = {"J2": 2, "J3": 3, "c2": 2, "c3": 3, "k1": 2, "k2": 3}
+        for name, needs in absent.items():
+            if n < needs and getattr(self, name) != 0.0:
+                raise ValueError(f"{name}={getattr(self, name)!r} must be 0 for config={n}")
+
+    @property
+    def n_disks(self) -> int:
+        """Number of disks (equal to `config`)."""
+        return int(self.config)
+
+    @property
+    def inertias(self) -> np.ndarray:
+        """``[J1, J2, J3]`` (kg·m², zeros for absent disks)."""
+        return np.array([self.J1, self.J2, self.J3])
+
+    def with_weights(self, disk: int, n: int, radius_m: float) -> PlantParams:
+        """These parameters with `n` more brass weights on `disk` at `radius_m` (§6.1i step 5).
+
+        Examples
+        --------
+        >>> p = manual_plant(3).with_weights(1, 4, 0.09)
+        >>> round(p.J1 - manual_plant(3).J1, 6)  # brass_weight_inertia(4, 0.09)
+        0.016825
+        """
+        if isinstance(disk, bool) or not isinstance(disk, int | np.integer):
+            raise TypeError(f"disk={disk!r} must be an int")
+        if not 1 <= disk <= self.n_disks:
+            raise ValueError(f"disk={disk!r} must be 1..{self.n_disks} for config={self.config}")
+        key = f"J{int(disk)}"
+        return replace(self, **{key: getattr(self, key) + brass_weight_inertia(n, radius_m)})
+
+
+def brass_weight_inertia(n: int, radius_m: float) -> float:
+    """Inertia (kg·m²) of `n` brass weights with centres at `radius_m` from the shaft axis.
+
+    Each weight is a 500 g cylinder of 5.0 cm diameter: ``m R^2 + m r^2 / 2``.
+
+    Examples
+    --------
+    >>> round(brass_weight_inertia(4, 0.09), 6)  # §6.1i: J_w = 0.016825 (exact)
+    0.016825
+    """
+    if isinstance(n, bool) or not isinstance(n, int | np.integer):
+        raise TypeError(f"n={n!r} must be an int")
+    if n < 0:
+        raise ValueError(f"{n=} must be non-negative")
+    if isinstance(radius_m, bool) or not isinstance(radius_m, int | float | np.floating):
+        raise TypeError(f"radius_m={radius_m!r} must be a real number")
+    if not (math.isfinite(radius_m) and radius_m >= 0):
+        raise ValueError(f"{radius_m=} must be finite and non-negative")
+    m, r = WEIGHT_MASS_KG, WEIGHT_RADIUS_M
+    return float(n * (m * radius_m**2 + 0.5 * m * r**2))
+
+
+def manual_plant(config: int = 2, inertia: str = "nominal") -> PlantParams:
+    """The manual's parameter set for Plant #`config` (§6.1i, Eq. 6.1-1i ... 6.1-6i, A.1i).
+
+    `inertia` changes the payload as in §6.9i: ``"half"`` moves the two weights of the upper
+    loaded disk (J2 for Plant #2, J1 for Plant #1) to 5.7 cm, ``"double"`` adds a pair at
+    9.0 cm (9 % short of 2x). Plant #3 has no weights, so only ``"nominal"`` is allowed.
+
+    Examples
+    --------
+    >>> p = manual_plant(2)
+    >>> (p.J1, p.J2, p.k1)
+    (0.0108, 0.0103, 1.37)
+    >>> round(manual_plant(2, "double").J2 / p.J2, 2)
+    1.82
+    """
+    if inertia not in ("nominal", "half", "double"):
+        raise ValueError(f"inertia={inertia!r} must be 'nominal', 'half' or 'double'")
+    khw = 17.4  # §6.1i: "khw = 17.4 (This value may vary significantly from system-to-system)"
+    if config == 1:
+        # A.1i Plant #1: "J=.0109; cstr=.948" with A=[0 1; 0 -cstr]. (Eq. 6.1-1i prints the
+        # modal pole as s+.83; the J, c model uses the script's cstr.)
+        J = 0.0109
+        params = {"J1": J, "c1": 0.948 * J}
+    elif config == 2:
+        # §6.1i answer B: J1 = 0.0108, J2 = 0.0103, c1 = 0.007, c2 = 0.001, k1 = 1.37.
+        params = {"J1": 0.0108, "J2": 0.0103, "c1": 0.007, "c2": 0.001, "k1": 1.37}
+    elif config == 3:
+        # Eq. 6.1-6i (OCR-damaged) prints -1167 (= k1/J1), -2.9 (= c1/J1) and 1474 (= k1/J2):
+        # with J1 = J_d1 = 0.0024 and J2 = J_d2 = 0.0019 (unloaded disks) this gives k1 = 2.8.
+        # k2, J3, c2, c3 are derived so that the J/c/k model reproduces the modal numbers of
+        # Eq. 6.1-5i: clamped-disk-1 zeros 23.1 and 60.1 rad/s, N2 zero 37.3 rad/s
+        # (k2/J3 = 1308...1391), rigid-body pole c*/J* = 1.6 and zero damping 0.40/0.41/0.42.
+        params = {
+            "J1": _JD_LOWER,
+            "J2": _JD_UPPER,
+            "J3": 0.0020,
+            "c1": 0.007,
+            "c2": 0.0015,
+            "c3": 0.0017,
+            "k1": 2.8,
+            "k2": 2.6,
+        }
+    else:
+        raise ValueError(f"config={config!r} must be 1, 2 or 3")
+    if inertia != "nominal":
+        if config == 3:
+            raise ValueError(f"inertia={inertia!r} is only defined for config 1 and 2")
+        key = "J1" if config == 1 else "J2"
+        pair_9cm = brass_weight_inertia(2, 0.09)
+        if inertia == "half":
+            params[key] = params[key] - pair_9cm + brass_weight_inertia(2, 0.057)
+        else:
+            params[key] = params[key] + pair_9cm
+    return PlantParams(config=config, khw=khw, **params)
+
+
+def plant_matrices(params: PlantParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Continuous-time ``A``, ``B_u`` and ``B_torque`` of the A.1i state-space form.
+
+    States are ``[theta1, omega1, theta2, omega2, theta3, omega3]`` (counts, counts/s) for the
+    disks present. ``B_u`` (shape ``(n,)``) is the control-effort input (``khw/J1`` into
+    omega1); ``B_torque`` (shape ``(n, n_disks)``) maps a torque in N·m on disk i to
+    counts/s² (``KE/J_i``).
+
+    Examples
+    --------
+    >>> A, Bu, Bt = plant_matrices(manual_plant(2))
+    >>> np.round(A[1], 3).tolist()  # Eq. 6.1-4i, second row
+    [-126.852, -0.648, 126.852, 0.0]
+    """
+    if not isinstance(params, PlantParams):
+        raise TypeError(f"params={params!r} must be a PlantParams")
+    n = params.n_disks
+    J = params.inertias[:n]
+    c = np.array([params.c1, params.c2, params.c3])[:n]
+    k = np.array([params.k1, params.k2])[: n - 1]
+    # Stiffness matrix of the chain disk1 - k1 - disk2 - k2 - disk3.
+    K = np.zeros((n, n))
+    for i, ki in enumerate(k):
+        K[i, i] += ki
+        K[i + 1, i + 1] += ki
+        K[i, i + 1] -= ki
+        K[i + 1, i] -= ki
+    A = np.zeros((2 * n, 2 * n))
+    for i in range(n):
+        A[2 * i, 2 * i + 1] = 1.0
+        A[2 * i + 1, 0::2] = -K[i] / J[i]
+        A[2 * i + 1, 2 * i + 1] = -c[i] / J[i]
+    A[A == 0.0] = 0.0  # no negative zeros
+    Bu = np.zeros(2 * n)
+    Bu[1] = params.khw / J[0]
+    Bt = np.zeros((2 * n, n))
+    for i in range(n):
+        Bt[2 * i + 1, i] = KE / J[i]
+    return A, Bu, Bt
+
+
+def plant_ss(params: PlantParams) -> control.StateSpace:
+    """State-space model (A.1i form) from control effort `u` to every disk position (counts).
+
+    Examples
+    --------
+    >>> sys = plant_ss(manual_plant(2))
+    >>> sys.nstates, sys.ninputs, sys.noutputs
+    (4, 1, 2)
+    """
+    A, Bu, _ = plant_matrices(params)
+    n = params.n_disks
+    C = np.zeros((n, 2 * n))
+    for i in range(n):
+        C[i, 2 * i] = 1.0
+    names = [f"theta{i + 1}" for i in range(n)]
+    states = [s for i in range(n) for s in (f"theta{i + 1}", f"omega{i + 1}")]
+    return control.ss(
+        A, Bu.reshape(-1, 1), C, np.zeros((n, 1)), inputs=["u"], outputs=names, states=states
+    )
+
+
+def _quad(sigma: float, omega: float) -> np.ndarray:
+    """Coefficients of ``(s + sigma)^2 + omega^2``."""
+    return np.array([1.0, 2.0 * sigma, sigma**2 + omega**2])
+
+
+def plant_tf_modal(config: int) -> dict[str, control.TransferFunction]:
+    """Transfer functions ``theta_i(s)/u(s)`` from the modal numbers of Eq. 6.1-1i ... 6.1-5i.
+
+    Examples
+    --------
+    >>> G = plant_tf_modal(2)
+    >>> sorted(G)
+    ['theta1', 'theta2']
+    """
+    s = np.array([1.0, 0.0])
+    if config == 1:
+        # Eq. 6.1-1i: theta/u = 1600 / (s (s + .83)).
+        return {"theta1": control.tf([1600.0], np.polymul(s, [1.0, 0.83]))}
+    if config == 2:
+        # Eq. 6.1-3i: khw N1 = 1600 ((s+0.19)^2 + 11.15^2), khw N2 = 200,000,
+        # D = s (s+0.69) ((s+0.38)^2 + 15.71^2).
+        D = np.polymul(np.polymul(s, [1.0, 0.69]), _quad(0.38, 15.71))
+        return {
+            "theta1": control.tf(1600.0 * _quad(0.19, 11.15), D),
+            "theta2": control.tf([200000.0], D),
+        }
+    if config == 3:
+        # Eq. 6.1-5i: khw N1 = 6960 ((s+0.40)^2 + 23.1^2)((s+0.41)^2 + 60.1^2),
+        # khw N2 = 10.4e6 ((s+0.42)^2 + 37.3^2) (OCR "10.4x104"), D = s (s+1.60)
+        # ((s+0.85)^2 + 35.2^2)((s+0.58)^2 + 63.9^2). khw N3 is illegible ("1.51x10^10"?):
+        # we use 10.4e6 * (0.42^2 + 37.3^2) = 1.447e10, which makes N3 = N2(0) as the J/c/k
+        # model requires.
+        D = np.polymul(np.polymul(s, [1.0, 1.60]), np.polymul(_quad(0.85, 35.2), _quad(0.58, 63.9)))
+        N2 = 10.4e6 * _quad(0.42, 37.3)
+        return {
+            "theta1": control.tf(6960.0 * np.polymul(_quad(0.40, 23.1), _quad(0.41, 60.1)), D),
+            "theta2": control.tf(N2, D),
+            "theta3": control.tf([N2[-1]], D),
+        }
+    raise ValueError(f"config={config!r} must be 1, 2 or 3")

@@ -1,0 +1,496 @@
+"""The Run result type (one data acquisition of the rig or a real Model 205), CSV and ECP import."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ndclab.rig.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+__all__ = ["Abort", "Run", "read_ecp_export", "CSV_MAGIC", "CSV_COLUMNS"]
+
+CSV_MAGIC = "# ndclab run v1"
+CSV_COLUMNS = (
+    "t_s", "reference_counts", "enc1_counts", "enc2_counts", "enc3_counts",
+    "control_V", "disturbance_V",
+)
+
+
+@dataclass(frozen=True)
+class Abort:
+    """Why a run was stopped early, like the Executive's "Abort Control" dialog.
+
+    Attributes
+    ----------
+    limit : str
+        Which safety limit tripped, e.g. ``"encoder"``, ``"velocity"``, ``"control_effort"``.
+    time_s : float
+        Time of the abort (s).
+    value : float
+        Measured value that exceeded the limit (units of the limit).
+    threshold : float
+        The limit itself.
+    disk : int or None
+        Disk (1-3) concerned, or None when the limit is not about one disk.
+    message : str
+        Short human-readable reason. ``str(abort)`` prefixes it with ``"Abort Control: "`` and
+        appends time, limit, value and threshold, unless it already starts with
+        ``"Abort Control:"``, in which case it is shown as it is.
+
+    Examples
+    --------
+    >>> from ndclab.rig.run import Abort
+    >>> print(Abort("encoder", 1.25, 16500.0, 16000.0, 1, "Encoder #1 limit"))
+    Abort Control: Encoder #1 limit at t = 1.25 s (encoder, disk 1: value 16500, limit 16000)
+    """
+
+    limit: str
+    time_s: float
+    value: float
+    threshold: float
+    disk: int | None
+    message: str
+
+    def __str__(self) -> str:
+        if self.message.startswith("Abort Control:"):  # already a complete line
+            return self.message
+        where = f"{self.limit}, disk {self.disk}" if self.disk is not None else self.limit
+        return (
+            f"Abort Control: {self.message} at t = {self.time_s:.6g} s "
+            f"({where}: value {self.value:.6g}, limit {self.threshold:.6g})"
+        )
+
+
+def _float_array(name: str, value: Any, ndim: int) -> np.ndarray:
+    arr = np.array(value, dtype=float)  # a copy: never aliases the caller's array
+    if arr.ndim != ndim:
+        raise ValueError(f"{name} must be {ndim}-D, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} contains NaN or inf")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Run:
+    """Time series of one run (virtual rig or measured), with metadata.
+
+    Arrays are copied and made read-only. Positions are encoder counts, voltages DAC volts.
+    Runs compare by identity (``==`` on arrays is ambiguous); compare fields with numpy.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Sample times (s), strictly increasing.
+    reference : ndarray, shape (n,)
+        Commanded position (counts).
+    encoders : ndarray, shape (3, n)
+        Encoder 1-3 positions (counts); rows of unused encoders are zero.
+    control_v : ndarray, shape (n,)
+        Control effort (V).
+    disturbance_v : ndarray, shape (n,)
+        Disturbance drive input (V).
+    abort : Abort or None
+        Why the run stopped early, or None if it ran to the end.
+    meta : Mapping
+        Free-form metadata: ``Ts``, ``sample_every``, ``config``, ``unit``, ``controller``,
+        ``trajectory`` (a :class:`~ndclab.rig.trajectory.Trajectory`), ``imperfections``, ...
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ndclab.rig.run import Run
+    >>> t = np.arange(4) * 0.01
+    >>> run = Run(t, np.ones(4), np.zeros((3, 4)), np.zeros(4), np.zeros(4))
+    >>> run.n, round(run.fs_hz, 6), run.aborted
+    (4, 100.0, False)
+    """
+
+    t: np.ndarray
+    reference: np.ndarray
+    encoders: np.ndarray
+    control_v: np.ndarray
+    disturbance_v: np.ndarray
+    abort: Abort | None = None
+    meta: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        t = _float_array("t", self.t, 1)
+        n = t.shape[0]
+        if n == 0:
+            raise ValueError("t must have at least one sample")
+        if n > 1 and not np.all(np.diff(t) > 0):
+            raise ValueError("t must be strictly increasing")
+        object.__setattr__(self, "t", t)
+        for name in ("reference", "control_v", "disturbance_v"):
+            arr = _float_array(name, getattr(self, name), 1)
+            if arr.shape != (n,):
+                raise ValueError(f"{name} has shape {arr.shape}, expected {(n,)} like t")
+            object.__setattr__(self, name, arr)
+        enc = _float_array("encoders", self.encoders, 2)
+        if enc.shape != (3, n):
+            raise ValueError(f"encoders has shape {enc.shape}, expected {(3, n)}")
+        object.__setattr__(self, "encoders", enc)
+        if self.abort is not None and not isinstance(self.abort, Abort):
+            raise TypeError(f"abort={self.abort!r} must be an Abort or None")
+        if not isinstance(self.meta, Mapping):
+            raise TypeError(f"meta={self.meta!r} must be a Mapping")
+        object.__setattr__(self, "meta", dict(self.meta))
+
+    @classmethod
+    def _trusted(cls, **fields: Any) -> Run:
+        """Build a Run from arrays the caller owns and has already checked (the rig's kernel).
+
+        The arrays are made read-only in place instead of being copied and re-validated;
+        the caller must not keep or write to them.
+        """
+        run = object.__new__(cls)
+        for name in ("t", "reference", "encoders", "control_v", "disturbance_v"):
+            arr = np.ascontiguousarray(fields[name], dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(run, name, arr)
+        object.__setattr__(run, "abort", fields.get("abort"))
+        object.__setattr__(run, "meta", dict(fields.get("meta", {})))
+        return run
+
+    @property
+    def aborted(self) -> bool:
+        """True if a safety limit stopped the run."""
+        return self.abort is not None
+
+    @property
+    def n(self) -> int:
+        """Number of samples."""
+        return int(self.t.shape[0])
+
+    @property
+    def fs_hz(self) -> float:
+        """Data sampling rate (Hz), from the median sample spacing."""
+        if self.n < 2:
+            raise ValueError(f"fs_hz needs at least 2 samples, run has n={self.n}")
+        return float(1.0 / np.median(np.diff(self.t)))
+
+    def enc(self, i: int) -> np.ndarray:
+        """Encoder `i` position (counts), 1-based like the ECP ("Encoder 1 Position")."""
+        if isinstance(i, bool) or not isinstance(i, int | np.integer) or not 1 <= i <= 3:
+            raise ValueError(f"encoder index i={i!r} must be 1, 2 or 3")
+        return self.encoders[int(i) - 1]
+
+    def signal(self, name: str) -> np.ndarray:
+        """Signal by name: ``reference``, ``enc1``..``enc3``, ``control``, ``disturbance``."""
+        key = _SIGNAL_ALIASES.get(name.lower().replace(" ", ""), None)
+        if key is None:
+            raise ValueError(f"signal={name!r} is unknown; use one of {sorted(_SIGNAL_LABELS)}")
+        if key.startswith("enc"):
+            return self.enc(int(key[3]))
+        return getattr(self, {"control": "control_v", "disturbance": "disturbance_v"}.get(key, key))
+
+    def plot(
+        self,
+        ax: Axes | None = None,
+        signals: Sequence[str] = ("reference", "enc1"),
+        *,
+        xaxis: str = "time",
+        scale: str = "linear",
+        remove_dc_bias: bool = False,
+        freq_hz: np.ndarray | None = None,
+    ) -> Axes:
+        """Plot `signals` against time or sweep frequency, like the ECP Executive; return `ax`.
+
+        ``xaxis="frequency"`` uses the instantaneous frequency of ``meta["trajectory"]`` (a
+        sweep) or `freq_hz`; ``scale="db"`` plots ``20 log10 |signal|`` against log frequency.
+        See :func:`ndclab.rig.plots.plot_time` and :func:`ndclab.rig.plots.plot_sweep`.
+        """
+        from ndclab.rig import plots
+
+        if xaxis == "time":
+            if scale != "linear":
+                raise ValueError(f"{scale=} needs xaxis='frequency'")
+            return plots.plot_time(self, signals, ax=ax, remove_dc_bias=remove_dc_bias)
+        if xaxis == "frequency":
+            return plots.plot_sweep(self, signals, ax=ax, scale=scale,
+                                    remove_dc_bias=remove_dc_bias, freq_hz=freq_hz)
+        raise ValueError(f"{xaxis=} must be 'time' or 'frequency'")
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the run to `path` as CSV with a versioned header; return the path.
+
+        Line 1 is ``# ndclab run v1``, then ``# meta: {json}``, ``# abort: {json or null}``,
+        then the column header ``t_s,reference_counts,...`` and full-precision rows.
+        Non-JSON metadata values (other than Trajectory, dataclasses and numpy values) are
+        stored as their ``repr`` string.
+        """
+        path = Path(path)
+        abort = None if self.abort is None else dataclasses.asdict(self.abort)
+        data = np.column_stack(
+            [self.t, self.reference, *self.encoders, self.control_v, self.disturbance_v]
+        )
+        header = "\n".join([
+            CSV_MAGIC,
+            "# meta: " + json.dumps(self.meta, default=_json_default, sort_keys=True),
+            "# abort: " + json.dumps(abort),
+            ",".join(CSV_COLUMNS),
+        ])
+        with path.open("w", encoding="utf-8", newline="\n") as fh:
+            fh.write(header + "\n")
+            np.savetxt(fh, data, fmt="%.17g", delimiter=",")
+        return path
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> Run:
+        """Read a run written by :meth:`to_csv`.
+
+        Examples
+        --------
+        >>> import numpy as np, tempfile, pathlib
+        >>> from ndclab.rig.run import Run
+        >>> from ndclab.rig.trajectory import step
+        >>> t = np.arange(3) * 0.5
+        >>> run = Run(t, [1.0, 1, 0], np.zeros((3, 3)), np.zeros(3), np.zeros(3),
+        ...           meta={"trajectory": step(1.0, dwell_s=1.0)})
+        >>> p = run.to_csv(pathlib.Path(tempfile.mkdtemp()) / "r.csv")
+        >>> Run.from_csv(p).meta["trajectory"] == run.meta["trajectory"]
+        True
+        """
+        path = Path(path)
+        lines = path.read_text(encoding="utf-8").splitlines()
+        if len(lines) < 4 or lines[0].strip() != CSV_MAGIC:
+            first = lines[0] if lines else ""
+            raise ValueError(f"{str(path)!r} is not an ndclab run file: line 1 is {first!r}")
+        meta = _parse_header_json(lines[1], "# meta:", path, 2)
+        abort = _parse_header_json(lines[2], "# abort:", path, 3)
+        if lines[3].strip() != ",".join(CSV_COLUMNS):
+            raise ValueError(f"{str(path)!r} line 4: unexpected columns {lines[3]!r}")
+        rows = []
+        for k, line in enumerate(lines[4:], start=5):
+            rows.append(_parse_numbers(line.split(","), len(CSV_COLUMNS), path, k, line))
+        if not rows:
+            raise ValueError(f"{str(path)!r} has no data rows")
+        d = np.array(rows).T
+        return cls(
+            d[0], d[1], d[2:5], d[5], d[6],
+            abort=None if abort is None else Abort(**abort),
+            meta=_json_restore(meta),
+        )
+
+
+_SIGNAL_LABELS = {
+    "reference": "Commanded Position (counts)",
+    "enc1": "Encoder 1 Position (counts)",
+    "enc2": "Encoder 2 Position (counts)",
+    "enc3": "Encoder 3 Position (counts)",
+    "control": "Control Effort (V)",
+    "disturbance": "Disturbance (V)",
+}
+_SIGNAL_ALIASES = {k: k for k in _SIGNAL_LABELS} | {
+    "ref": "reference", "commanded": "reference", "control_v": "control",
+    "disturbance_v": "disturbance", "encoder1": "enc1", "encoder2": "enc2", "encoder3": "enc3",
+}
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, Trajectory):
+        return {"__trajectory__": obj.to_dict()}
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, Mapping):
+        return dict(obj)
+    if isinstance(obj, set | frozenset | tuple):
+        return list(obj)
+    return repr(obj)
+
+
+def _json_restore(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        if set(obj) == {"__trajectory__"}:
+            return Trajectory(**obj["__trajectory__"])
+        return {k: _json_restore(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_json_restore(v) for v in obj]
+    return obj
+
+
+def _parse_header_json(line: str, prefix: str, path: Path, lineno: int) -> Any:
+    if not line.startswith(prefix):
+        raise ValueError(f"{str(path)!r} line {lineno}: expected {prefix!r}, got {line!r}")
+    try:
+        return json.loads(line[len(prefix):])
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{str(path)!r} line {lineno}: bad JSON ({exc}): {line!r}") from None
+
+
+def _all_numbers(fields: list[str]) -> bool:
+    try:
+        [float(f) for f in fields]
+    except ValueError:
+        return False
+    return True
+
+
+def _parse_numbers(fields: list[str], ncol: int, path: Path, lineno: int, line: str) -> list[float]:
+    if len(fields) != ncol:
+        raise ValueError(
+            f"{str(path)!r} line {lineno}: expected {ncol} columns, got {len(fields)}: {line!r}"
+        )
+    try:
+        values = [float(f) for f in fields]
+    except ValueError:
+        raise ValueError(f"{str(path)!r} line {lineno}: non-numeric value in {line!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{str(path)!r} line {lineno}: NaN or inf in {line!r}")
+    return values
+
+
+# --- ECP Executive export --------------------------------------------------------------------
+
+_ECP_COLUMNS = (
+    ("sample", r"sample(?:\s*(?:no\.?|number|#))?"),
+    ("time", r"time"),
+    ("reference", r"(?:commanded|command|cmd\.?)(?:\s*(?:position|pos\.?))?|reference"),
+    ("enc", r"(?:encoder|enc\.?)\s*#?\s*(?P<encno>[123])(?:\s*(?:position|pos\.?))?"),
+    ("control", r"control\s*effort|control|effort"),
+    ("disturbance", r"disturbance(?:\s*(?:effort|voltage|input))?"),
+)
+_ECP_TOKEN = re.compile("|".join(rf"\b(?P<{k}>{p})(?![\w])" for k, p in _ECP_COLUMNS))
+_COMMENT_CHARS = (";", "%", "#", "//")
+
+
+def _ecp_key(m: re.Match[str]) -> str:
+    return f"enc{m.group('encno')}" if m.lastgroup == "enc" else str(m.lastgroup)
+
+
+def _ecp_header_names(header: str, ncol: int) -> list[str]:
+    """Map a header line to `ncol` column keys ('sample', 'time', 'enc1', ...; '?x' unknown).
+
+    Names separated by tabs, commas or 2+ spaces are matched one by one; otherwise the
+    known names are found in the single-space-separated text.
+    """
+    text = re.sub(r"\[[^\]]*\]|\([^)]*\)", " ", header.lower())  # drop units in brackets
+    fields = [f.strip() for f in re.split(r"\t|,|\s{2,}", text) if f.strip()]
+    if len(fields) == ncol:
+        out = []
+        for f in fields:
+            m = _ECP_TOKEN.fullmatch(" ".join(f.split()))
+            out.append(_ecp_key(m) if m else "?" + f)
+        return out
+    names, pos = [], 0
+    for m in _ECP_TOKEN.finditer(text):
+        if text[pos:m.start()].strip():
+            names.append("?" + " ".join(text[pos:m.start()].split()))
+        names.append(_ecp_key(m))
+        pos = m.end()
+    if text[pos:].strip():
+        names.append("?" + " ".join(text[pos:].split()))
+    return names
+
+
+def read_ecp_export(path: str | Path, *, Ts: float | None = None) -> Run:
+    """Read a column text file exported by the ECP Executive into a :class:`Run`.
+
+    The file holds whitespace- (or tab-, comma-) separated numeric columns under a header
+    line naming them, e.g. ``Sample  Time  Commanded Position  Encoder 1 Position  Control
+    Effort``. Names are matched case-insensitively; units in brackets are ignored; lines
+    starting with ``;``, ``%``, ``#`` or ``//`` and blank lines are skipped, as are ``[``/``]``
+    around the data. Missing encoders (and a missing commanded position or disturbance) become
+    zero rows, listed in ``meta["missing"]``. Time is in seconds; without a Time column it is
+    ``Sample * Ts``. Positions are counts and Control Effort volts, as exported with the
+    Executive's "Counts" user units.
+
+    Parameters
+    ----------
+    path : str or Path
+        File to read.
+    Ts : float, optional
+        Data sampling period (s); required if the file has no Time column.
+
+    Returns
+    -------
+    Run
+        With ``meta = {"source": ..., "Ts": ..., "columns": [...], "missing": [...]}``.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import ndclab.rig.run as r
+    >>> p = Path(r.__file__).parents[2] / "data" / "ecp_step_pd_underdamped.txt"
+    >>> run = r.read_ecp_export(p)
+    >>> run.n, round(run.fs_hz, 1), run.meta["missing"]
+    (453, 226.2, ['enc2', 'enc3', 'disturbance'])
+    """
+    if Ts is not None and not (math.isfinite(Ts) and Ts > 0):
+        raise ValueError(f"{Ts=} must be positive")
+    path = Path(path)
+    header: tuple[int, str] | None = None
+    names: list[str] = []
+    rows: list[list[float]] = []
+    text = path.read_text(encoding="utf-8", errors="replace")
+    for lineno, raw in enumerate(text.splitlines(), 1):
+        line = raw.strip()
+        if line.startswith(_COMMENT_CHARS):
+            continue
+        line = line.strip("[]; \t")  # MATLAB-style "[ ... ;" around the data
+        if not line:
+            continue
+        fields = line.replace(",", " ").split()
+        if header is None:
+            if not _all_numbers(fields):
+                header = (lineno, raw.strip())
+                continue
+            raise ValueError(f"{str(path)!r} line {lineno}: data before a header line: {raw!r}")
+        if not names:
+            names = _ecp_header_names(header[1], len(fields))
+            if len(names) != len(fields):
+                raise ValueError(
+                    f"{str(path)!r} line {header[0]}: header names {len(names)} columns "
+                    f"{names}, but line {lineno} has {len(fields)}: {raw!r}"
+                )
+        rows.append(_parse_numbers(fields, len(names), path, lineno, raw))
+    if header is None:
+        raise ValueError(f"{str(path)!r} has no header line naming the columns")
+    return _ecp_run(path, names, rows, Ts)
+
+
+def _ecp_run(path: Path, names: list[str], rows: list[list[float]], Ts: float | None) -> Run:
+    if not rows:
+        raise ValueError(f"{str(path)!r} has a header but no data rows")
+    dup = sorted({k for k in names if names.count(k) > 1 and not k.startswith("?")})
+    if dup:
+        raise ValueError(f"{str(path)!r}: duplicate columns {dup} in header {names}")
+    data = np.array(rows).T
+    col = {k: data[i] for i, k in enumerate(names) if not k.startswith("?")}
+    if "time" in col:
+        t = col["time"]
+    elif "sample" in col and Ts is not None:
+        t = col["sample"] * Ts
+    else:
+        raise ValueError(f"{str(path)!r} has no Time column; pass Ts= (columns: {names})")
+    n = t.shape[0]
+    zero = np.zeros(n)
+    wanted = ("reference", "enc1", "enc2", "enc3", "control", "disturbance")
+    missing = [k for k in wanted if k not in col]
+    if n > 1 and not np.all(np.diff(t) > 0):
+        k = int(np.argmin(np.diff(t) > 0)) + 1
+        raise ValueError(f"{str(path)!r}: time is not increasing at data row {k + 1}")
+    data_Ts = float(np.median(np.diff(t))) if n > 1 else Ts
+    return Run(
+        t, col.get("reference", zero),
+        np.vstack([col.get(f"enc{i}", zero) for i in (1, 2, 3)]),
+        col.get("control", zero), col.get("disturbance", zero),
+        meta={"source": str(path), "Ts": Ts if Ts is not None else data_Ts,
+              "columns": names, "missing": missing, "unit": "measured"},
+    )
