@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from ndclab.rig.apparatus import Imperfections, Rig, simulate_python_control
+from ndclab.rig import Imperfections, Rig, simulate_python_control
 from ndclab.rig.controllers import StateFeedback
 from ndclab.rig.trajectory import step
 

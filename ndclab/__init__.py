@@ -51,7 +51,7 @@ __all__ = ["__version__", *_SUBPACKAGES, *_NAMES]
 if TYPE_CHECKING:  # pragma: no cover - for static analysers only
     from ndclab import course, linear, nonlinear, obrien2019, rig  # noqa: F401
     from ndclab.course import check  # noqa: F401
-    from ndclab.rig.apparatus import Disturbance, Imperfections, Rig, SafetyLimits  # noqa: F401
+    from ndclab.rig import Disturbance, Imperfections, Rig, SafetyLimits  # noqa: F401
     from ndclab.rig.controllers import (  # noqa: F401
         PID,
         Callback,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ndclab.course import check
-from ndclab.rig.apparatus import Rig
+from ndclab.rig import Rig
 
 
 def _unit_with_khw_off(min_rel: float) -> int:

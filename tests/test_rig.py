@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ndclab.rig.apparatus import (
+from ndclab.rig import (
     DISTURBANCE_NM_PER_V,
     Disturbance,
     Imperfections,

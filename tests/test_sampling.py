@@ -16,7 +16,7 @@ from ndclab.linear.sampling import (
     sampling_phase_lag_deg,
     ts_max,
 )
-from ndclab.rig.apparatus import Rig, UnstableDesignWarning
+from ndclab.rig import Rig, UnstableDesignWarning
 from ndclab.rig.controllers import PID, StateFeedback
 from ndclab.rig.ecp205 import KE, manual_plant
 

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 from ndclab.course import build, check, cli, coursemap, edition, repro, widgets  # noqa: F401
+from ndclab.course.cli import (
+    main,
+)
 from ndclab.course.coursemap import (
     LABS,
     SEMESTER,
@@ -28,6 +31,7 @@ __all__ = [
     "repro",
     "widgets",
     "build",
+    "main",
     "LABS",
     "SEMESTER",
     "Lab",

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ndclab.linear import design
-from ndclab.rig.apparatus import Rig
+from ndclab.rig import Rig
 from ndclab.rig.ecp205 import PlantParams
 
 __all__ = [

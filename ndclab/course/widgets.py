@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ndclab.linear.design import pd_natural_frequency, rate_feedback_notch
-from ndclab.rig.apparatus import Rig
+from ndclab.rig import Rig
 from ndclab.rig.controllers import PID
 from ndclab.rig.trajectory import step
 

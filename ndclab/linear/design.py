@@ -11,7 +11,7 @@ import scipy.linalg
 import scipy.signal
 
 from ndclab.rig.controllers import PID, CompiledController, StateFeedback
-from ndclab.rig.ecp205 import PlantParams, plant_matrices, plant_tf_modal
+from ndclab.rig.ecp205 import KHW_MANUAL, PlantParams, plant_matrices, plant_tf_modal
 
 __all__ = [
     "PDGains",
@@ -87,7 +87,7 @@ def pd_gains(
     wn_hz: float | None = None,
     zeta: float = 1.0,
     J: float | None = None,
-    khw: float = 17.4,
+    khw: float = KHW_MANUAL,
     *,
     wn: float | None = None,
 ) -> PDGains:
@@ -127,7 +127,8 @@ def pd_gains(
     return PDGains(kp=kp, kd=kd, wn=w, zeta=float(zeta), J=J, khw=khw)
 
 
-def pd_natural_frequency(kp: float, kd: float, J: float, khw: float = 17.4) -> tuple[float, float]:
+def pd_natural_frequency(kp: float, kd: float, J: float,
+                         khw: float = KHW_MANUAL) -> tuple[float, float]:
     """Inverse of `pd_gains`: ``(wn [rad/s], zeta)`` of ``J s^2 + khw (kd s + kp)``.
 
     Examples

@@ -43,7 +43,7 @@ def solve_u(v, bp, hb, slope):
 
 @njit(cache=True, inline="always")
 def bank_update(inp, A, band, banded, cols, B, blk, x, tmp):
-    """x <- A x + B inp[blk] over the flat bank state (tridiagonal fast path when modal)."""
+    """X <- A x + B inp[blk] over the flat bank state (tridiagonal fast path when modal)."""
     N = x.shape[0]
     if banded:
         for r in range(N):
@@ -88,7 +88,8 @@ def _ndc_step(y, A, band, banded, cols, B, Cv, D, blk, x, lims, kg, bp, hb, slop
 @njit(cache=True, inline="always")
 def _record(k, y, u, bout, blowup, y_out, u_out, b_out):
     """Store sample k of y, u and the NDC outputs; False (nothing stored) once |u| or |y|
-    reaches ``blowup``."""
+    reaches ``blowup``.
+    """
     if not (abs(u) < blowup and abs(y) < blowup):
         return False
     y_out[k] = y

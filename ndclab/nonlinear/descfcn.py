@@ -206,7 +206,8 @@ class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
 
     def __call__(self, x):
         """Quasi-static output ``Re N(|x|) x`` (the describing function is the exact N only
-        for a constant real table)."""
+        for a constant real table).
+        """
         return float(np.real(self.describing_function(abs(float(x))))) * x
 
     def _isstatic(self):

@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
-from ndclab.rig import apparatus, controllers, ecp205, plots, run, trajectory, units, zoh  # noqa: F401
+from ndclab.rig import (  # noqa: F401
+    apparatus,
+    controllers,
+    ecp205,
+    hardware,
+    plots,
+    run,
+    signals,
+    trajectory,
+    units,
+    zoh,
+)
 from ndclab.rig.apparatus import (
-    DISTURBANCE_NM_PER_V,
-    UNIT_TOLERANCES,
-    Disturbance,
-    Imperfections,
     Rig,
-    SafetyLimits,
-    UnstableDesignWarning,
     simulate_python_control,
 )
 from ndclab.rig.controllers import (
@@ -26,6 +31,7 @@ from ndclab.rig.ecp205 import (
     KAKTKP,
     KC,
     KE,
+    KHW_MANUAL,
     KS,
     WEIGHT_MASS_KG,
     WEIGHT_RADIUS_M,
@@ -37,13 +43,21 @@ from ndclab.rig.ecp205 import (
     plant_ss,
     plant_tf_modal,
 )
+from ndclab.rig.hardware import (
+    DISTURBANCE_NM_PER_V,
+    UNIT_TOLERANCES,
+    Disturbance,
+    Imperfections,
+    SafetyLimits,
+    UnstableDesignWarning,
+    draw_unit,
+)
 from ndclab.rig.plots import (
     plot_bode,
     plot_poles_hz,
     plot_sweep,
     plot_time,
     plot_trajectory,
-    signal_label,
 )
 from ndclab.rig.run import (
     CSV_COLUMNS,
@@ -52,6 +66,7 @@ from ndclab.rig.run import (
     Run,
     read_ecp_export,
 )
+from ndclab.rig.signals import SIGNAL_ALIASES, SIGNAL_LABELS, signal_label
 from ndclab.rig.trajectory import (
     KINDS,
     Trajectory,
@@ -78,17 +93,12 @@ __all__ = [
     "apparatus",
     "controllers",
     "ecp205",
+    "hardware",
     "plots",
     "run",
     "trajectory",
     "units",
     "zoh",
-    "DISTURBANCE_NM_PER_V",
-    "UNIT_TOLERANCES",
-    "Imperfections",
-    "SafetyLimits",
-    "Disturbance",
-    "UnstableDesignWarning",
     "Rig",
     "simulate_python_control",
     "CompiledController",
@@ -102,6 +112,7 @@ __all__ = [
     "KAKTKP",
     "KE",
     "KS",
+    "KHW_MANUAL",
     "WEIGHT_MASS_KG",
     "WEIGHT_RADIUS_M",
     "khw_nominal",
@@ -111,7 +122,17 @@ __all__ = [
     "plant_matrices",
     "plant_ss",
     "plant_tf_modal",
+    "DISTURBANCE_NM_PER_V",
+    "UNIT_TOLERANCES",
+    "Imperfections",
+    "SafetyLimits",
+    "Disturbance",
+    "UnstableDesignWarning",
+    "draw_unit",
     "signal_label",
+    "SIGNAL_ALIASES",
+    "SIGNAL_LABELS",
+    "signals",
     "plot_time",
     "plot_sweep",
     "plot_trajectory",

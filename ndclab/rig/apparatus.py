@@ -6,7 +6,7 @@ import functools
 import math
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 
 import control
 import numpy as np
@@ -14,235 +14,37 @@ import numpy as np
 from ndclab.rig import _kernels
 from ndclab.rig.controllers import Callback, CompiledController
 from ndclab.rig.ecp205 import KC, KE, KS, PlantParams, manual_plant, plant_ss
+from ndclab.rig.hardware import (
+    DISTURBANCE_NM_PER_V,
+    Disturbance,
+    Imperfections,
+    SafetyLimits,
+    UnstableDesignWarning,
+    draw_unit,
+)
 from ndclab.rig.run import Abort, Run
 from ndclab.rig.trajectory import Trajectory
 from ndclab.rig.zoh import loop_radius, zoh_plant
 
 __all__ = [
-    "DISTURBANCE_NM_PER_V",
-    "UNIT_TOLERANCES",
-    "Imperfections",
-    "SafetyLimits",
-    "Disturbance",
-    "UnstableDesignWarning",
     "Rig",
     "simulate_python_control",
 ]
 
-#: Torque of the optional disturbance drive per volt (N·m/V). The manual gives no value; we
-#: assume the same amplifier/motor constant as the main drive (``KAKTKP = 0.70``).
-DISTURBANCE_NM_PER_V = 0.70
-
-#: Spread of an individual apparatus (``Rig(unit=seed)``): half-widths of uniform draws for
-#: khw (§6.1i: "may vary significantly from system-to-system"), viscous and Coulomb friction,
-#: and standard deviations (relative) of normal draws for the disks' own inertias (not the
-#: brass weights) and the two shafts; drawn once per unit, shared by Plants #1-#3.
-UNIT_TOLERANCES = {"khw": 0.15, "c": 0.30, "coulomb": 0.30, "J": 0.02, "k": 0.03}
 
 
-class UnstableDesignWarning(UserWarning):
-    """The sampled closed loop with the nominal linear plant model is unstable."""
 
 
-@dataclass(frozen=True)
-class Imperfections:
-    """Non-ideal effects of the real apparatus; every one can be switched off.
-
-    Attributes
-    ----------
-    dac_saturation : bool
-        Clip the DAC at ±10 V (|u| <= 1024 effort units). Default True.
-    dac_quantization : bool
-        16-bit DAC: effort is rounded to 1/32 (10/32768 V). Default True.
-    encoder_quantization : bool
-        Encoders read whole counts (rounding, error <= 0.5 count). Default True.
-    coulomb_nm : tuple of float
-        Coulomb (kinetic) friction torque on disks 1, 2, 3 (N·m). Default (0.005, 0.002,
-        0.002): an assumption (§6.1i calls the damping "largely Coulomb" but gives no value).
-    breakaway_ratio : float
-        Static (breakaway) over Coulomb friction, >= 1. Default 1.2. A stuck disk stays stuck
-        while the torque that would move it is below breakaway (no chatter).
-    cogging_nm : float
-        Position-periodic cogging torque amplitude on disk 1 (N·m). Default 0.002.
-    ripple_fraction : float
-        Commutation torque ripple as a fraction of the drive torque magnitude, with the
-        cogging period and phase. Default 0.02.
-    cogging_cycles_per_rev : float
-        Cogging/ripple periods per revolution of disk 1. Default 36.
-    amp_lag_s : float
-        Time constant of a first-order lag between DAC and torque (amplifier, sensor and
-        processing lags lumped), s. Default 1e-3, chosen with §6.8i: the critically damped
-        2 Hz and 10 Hz PD loops on Plant #1 then lose stability at Ts = 56.6 ms and 10.6 ms
-        (manual: "about 60 ms", "about 10 ms"; 58.3 and 11.5 ms without the lag). This is
-        also the calibration hook for §6.5i (measured gain margin ~6 dB below analysis):
-        for the A.2i PD + notch design (``ndclab.linear.design.rate_feedback_notch``: Kv = 0.01,
-        kp = 0.06, kd = 0.001) the continuous GM is 21.5 dB lag-free and 21.1 dB with 1 ms;
-        a 6 dB loss would need a ~22 ms lag, which contradicts §6.8i, so this lag alone does
-        not reproduce the §6.5i gap.
-    computation_delay : bool
-        Apply the control effort one sample late. Default False.
-    drive_torque_limit_nm : float or None
-        Largest torque the drive delivers (an amplifier current limit), N·m; commands beyond
-        it give this torque. Default None: the linear A.1i gain chain up to the DAC's ±10 V
-        (10 V x ``KAKTKP`` = 7 N·m). The manual gives no value; Lab 08 estimates one from the
-        saturated 16,000-count step of §6.8i and tests it on the limit cycle of Fig. 6.8-3i.
-    """
-
-    dac_saturation: bool = True
-    dac_quantization: bool = True
-    encoder_quantization: bool = True
-    coulomb_nm: tuple[float, float, float] = (0.005, 0.002, 0.002)
-    breakaway_ratio: float = 1.2
-    cogging_nm: float = 0.002
-    ripple_fraction: float = 0.02
-    cogging_cycles_per_rev: float = 36.0
-    amp_lag_s: float = 1e-3
-    computation_delay: bool = False
-    drive_torque_limit_nm: float | None = None
-
-    def __post_init__(self) -> None:
-        c = tuple(float(x) for x in np.broadcast_to(np.asarray(self.coulomb_nm, float), (3,)))
-        object.__setattr__(self, "coulomb_nm", c)
-        for name in ("breakaway_ratio", "cogging_nm", "ripple_fraction", "amp_lag_s",
-                     "cogging_cycles_per_rev"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
-                raise TypeError(f"{name}={value!r} must be a real number")
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name}={value!r} must be finite and non-negative")
-            object.__setattr__(self, name, float(value))
-        if not all(math.isfinite(x) and x >= 0 for x in c):
-            raise ValueError(f"coulomb_nm={c!r} must be finite and non-negative")
-        if self.breakaway_ratio < 1.0:
-            raise ValueError(f"breakaway_ratio={self.breakaway_ratio!r} must be >= 1")
-        lim = self.drive_torque_limit_nm
-        if lim is not None:
-            if isinstance(lim, bool) or not isinstance(lim, int | float | np.floating):
-                raise TypeError(f"drive_torque_limit_nm={lim!r} must be a real number or None")
-            if not (math.isfinite(lim) and lim > 0):
-                raise ValueError(f"drive_torque_limit_nm={lim!r} must be positive and finite")
-            object.__setattr__(self, "drive_torque_limit_nm", float(lim))
-
-    @classmethod
-    def ideal(cls) -> Imperfections:
-        """Everything off: the linear sampled-data loop (ZOH plant, exact arithmetic).
-
-        Examples
-        --------
-        >>> Imperfections.ideal().dac_saturation
-        False
-        """
-        return cls(dac_saturation=False, dac_quantization=False, encoder_quantization=False,
-                   coulomb_nm=(0.0, 0.0, 0.0), breakaway_ratio=1.0, cogging_nm=0.0,
-                   ripple_fraction=0.0, amp_lag_s=0.0, computation_delay=False)
 
 
-@dataclass(frozen=True)
-class SafetyLimits:
-    """Software limits; exceeding one aborts the run like the Executive's "Abort Control".
-
-    Attributes
-    ----------
-    max_saturation_s : float or None
-        Longest continuous DAC saturation (s). Default 1.0. None disables.
-    max_speed_counts_s : float or None
-        Highest disk speed (counts/s). Default 320,000 (20 rev/s). None disables.
-    max_deflection_counts : float or None
-        Largest shaft twist between neighbouring disks (counts). Default 3000 (67.5°).
-    """
-
-    max_saturation_s: float | None = 1.0
-    max_speed_counts_s: float | None = 320000.0
-    max_deflection_counts: float | None = 3000.0
-
-    def __post_init__(self) -> None:
-        for f in ("max_saturation_s", "max_speed_counts_s", "max_deflection_counts"):
-            v = getattr(self, f)
-            if v is not None and not (isinstance(v, int | float) and v > 0):
-                raise ValueError(f"{f}={v!r} must be positive or None")
 
 
-@dataclass(frozen=True)
-class Disturbance:
-    """Disturbance drive input (volts into the disturbance amplifier) on one disk (§6.10i).
-
-    ``v(t) = volts + amplitude_v sin(2 pi freq_hz t + phase_rad)`` for a time sinusoid, or
-    with ``cycles_per_rev > 0`` the position-dependent ``amplitude_v sin(2 pi cycles_per_rev
-    theta_disk / 16000 + phase_rad)``; plus an optional `trajectory` sampled in volts. The
-    torque is ``DISTURBANCE_NM_PER_V * v``.
-
-    Attributes
-    ----------
-    disk : int
-        Disk that receives the torque (1..3).
-    volts, amplitude_v, freq_hz, cycles_per_rev, phase_rad : float
-        See above.
-    trajectory : Trajectory or None
-        Extra time profile (its sample values are volts).
-    """
-
-    disk: int = 2
-    volts: float = 0.0
-    amplitude_v: float = 0.0
-    freq_hz: float = 0.0
-    cycles_per_rev: float = 0.0
-    phase_rad: float = 0.0
-    trajectory: Trajectory | None = None
-
-    def __post_init__(self) -> None:
-        if self.disk not in (1, 2, 3):
-            raise ValueError(f"disk={self.disk!r} must be 1, 2 or 3")
-        for f in ("volts", "amplitude_v", "freq_hz", "cycles_per_rev", "phase_rad"):
-            v = getattr(self, f)
-            if not (isinstance(v, int | float) and math.isfinite(v)):
-                raise ValueError(f"{f}={v!r} must be a finite number")
-        if self.trajectory is not None and not isinstance(self.trajectory, Trajectory):
-            raise TypeError(f"trajectory={self.trajectory!r} must be a Trajectory or None")
 
 
-#: Physical parts of one apparatus used by each configuration (Fig. 6.1-2i): disk index 0 =
-#: lower (driven) disk, 1 = middle, 2 = upper.  Plant #2 is the lower and upper disk, coupled
-#: by both shafts in series (middle disk removed).
-_DISK_PARTS = {1: (0,), 2: (0, 2), 3: (0, 1, 2)}
 
 
-def _draw_unit(params: PlantParams, coulomb: np.ndarray, unit: int | None):
-    """One individual apparatus: draw its physical parts once, map them to `params.config`.
 
-    The spread acts on the parts, so every configuration of one unit is the same hardware:
-    an inertia spread only on the disk itself (the unloaded Plant #3 disk inertias), not on
-    the brass weights; Plant #2's spring is the two drawn shafts in series; the damping and
-    Coulomb friction follow the disk's bearing.
-    """
-    if unit is None:
-        return params, coulomb
-    rng = np.random.default_rng(unit)
-    tol = UNIT_TOLERANCES
-    n = params.n_disks
-    f_khw = 1.0 + tol["khw"] * rng.uniform(-1.0, 1.0)
-    f_J = 1.0 + tol["J"] * np.clip(rng.standard_normal(3), -3, 3)
-    f_c = 1.0 + tol["c"] * rng.uniform(-1.0, 1.0, 3)
-    f_k = 1.0 + tol["k"] * np.clip(rng.standard_normal(2), -3, 3)
-    f_fc = 1.0 + tol["coulomb"] * rng.uniform(-1.0, 1.0, 3)
-    bare = manual_plant(3)  # unloaded disks and the two shafts
-    parts = _DISK_PARTS[n]
-    J = params.inertias.copy()
-    c = np.array([params.c1, params.c2, params.c3])
-    fc = np.array(coulomb, dtype=float)
-    for i, part in enumerate(parts):
-        J[i] += (f_J[part] - 1.0) * bare.inertias[part]
-        c[i] *= f_c[part]
-        fc[i] *= f_fc[part]
-    k1, k2 = params.k1 * f_k[0], params.k2 * f_k[1]
-    if n == 2:  # the lower and upper shafts in series
-        def series(a, b):
-            return a * b / (a + b)
 
-        k1 = params.k1 * series(bare.k1 * f_k[0], bare.k2 * f_k[1]) / series(bare.k1, bare.k2)
-    new = replace(params, khw=params.khw * f_khw, J1=J[0], J2=J[1], J3=J[2],
-                  c1=c[0], c2=c[1], c3=c[2], k1=k1, k2=k2)
-    fc[n:] = 0.0
-    return new, fc
 
 
 @dataclass(frozen=True)
@@ -310,7 +112,7 @@ class Rig:
             raise TypeError(f"limits={self.limits!r} must be SafetyLimits")
         object.__setattr__(self, "weights", _check_weights(self.weights))
         nominal = manual_plant(self.config, self.inertia)
-        params, fc = _draw_unit(nominal, np.array(self.imperfections.coulomb_nm), self.unit)
+        params, fc = draw_unit(nominal, np.array(self.imperfections.coulomb_nm), self.unit)
         params = _mount(params, self.weights)
         fc[params.n_disks:] = 0.0
         object.__setattr__(self, "params", params)
@@ -404,7 +206,8 @@ class Rig:
         clamp: Sequence[int] = (),
     ) -> list[Run]:
         """Many experiments in one numba call: `items` are controllers, or PlantParams run
-        with the one `controller`. Returns one Run per item, in order."""
+        with the one `controller`. Returns one Run per item, in order.
+        """
         items = list(items)
         if not items:
             raise ValueError("items must not be empty")
@@ -553,16 +356,51 @@ class _Setup:
         return cls(trajectory, r, disturbance, d, sample_every, x, clamp)
 
 
-def _pack(rig: Rig, setup: _Setup, plants, ccs, u_ext):
+@dataclass(frozen=True, eq=False)
+class _KernelArgs:
+    """The arrays of ``_kernels.simulate_batch``, named, in the kernel's argument order.
+
+    Leading dimension B (one row per run) unless noted; see the kernel for the layout.
+    """
+
+    Ad: np.ndarray  # (B, n, n) ZOH plant (with the amplifier lag state)
+    Bu: np.ndarray  # (B, n) effort input
+    Bt: np.ndarray  # (B, n, 3) torque inputs per disk
+    pos: np.ndarray  # (3,) state index of each disk position
+    vel: np.ndarray  # (3,) state index of each disk velocity
+    n_disks: int
+    x0: np.ndarray  # (B, n) initial plant state
+    Ac: np.ndarray  # (B, nc, nc) controller
+    Bc: np.ndarray  # (B, nc, 4)
+    Cc: np.ndarray  # (B, nc)
+    Dc: np.ndarray  # (B, 4)
+    xc0: np.ndarray  # (B, nc)
+    servo_multiple: int
+    r: np.ndarray  # (n_steps,) reference (counts)
+    u_ext: np.ndarray  # (1, n_steps) effort added to the controller output
+    dist_series: np.ndarray  # (1, n_steps) disturbance drive (V)
+    dist_disk: np.ndarray  # (B,) disk index of the disturbance drive
+    pos_dist: np.ndarray  # (B, 3) position-dependent disturbance: amplitude, cycles/rev, phase
+    coulomb: np.ndarray  # (B, 3) Coulomb friction (N·m)
+    breakaway: np.ndarray  # (B, 3) static friction (N·m)
+    cogging: np.ndarray  # (B, 3) cogging torque, ripple fraction, cycles/rev
+    drive_nm: np.ndarray  # (B,) drive torque per effort unit through the gain chain
+    dist_nm: np.ndarray  # (B,) disturbance-drive torque per volt
+    flags: np.ndarray  # (4,) bool: DAC saturation, DAC quantization, encoders, delay
+    limits: np.ndarray  # (4,) saturation ticks, speed, deflection, drive torque limit
+
+    def astuple(self) -> tuple:
+        """The fields in the kernel's positional order (no copies)."""
+        return tuple(getattr(self, f.name) for f in fields(self))
+
+
+def _pack(rig: Rig, setup: _Setup, plants, ccs, u_ext) -> _KernelArgs:
     """Arrays for `_kernels.simulate_batch` (one row per run)."""
     imp, lim = rig.imperfections, rig.limits
     B, nd = len(plants), plants[0].n_disks
     disc = [zoh_plant(p, imp.amp_lag_s, rig.Ts, setup.clamp) for p in plants]
-    Ad = np.stack([d[0] for d in disc])
-    Bu = np.stack([d[1] for d in disc])
-    Bt = np.stack([d[2] for d in disc])
     pos, vel = disc[0][3], disc[0][4]
-    x0 = np.zeros((B, Ad.shape[1]))
+    x0 = np.zeros((B, disc[0][0].shape[0]))
     x0[:, pos[:nd]] = setup.x_init[:nd]
     y0 = np.floor(setup.x_init + 0.5) if imp.encoder_quantization else setup.x_init
     nc = max(c.Ac.shape[0] for c in ccs)
@@ -579,20 +417,26 @@ def _pack(rig: Rig, setup: _Setup, plants, ccs, u_ext):
     pos_dist = np.zeros((B, 3))
     if dd is not None and dd.cycles_per_rev != 0.0:
         pos_dist[:] = (dd.amplitude_v, dd.cycles_per_rev, dd.phase_rad)
-    cog = np.tile([imp.cogging_nm, imp.ripple_fraction, imp.cogging_cycles_per_rev], (B, 1))
-    flags = np.array([imp.dac_saturation, imp.dac_quantization, imp.encoder_quantization,
-                      imp.computation_delay], dtype=np.bool_)
     sat_s = lim.max_saturation_s
     sat_ticks = 0 if sat_s is None else max(1, math.ceil(sat_s / rig.Ts))
     limits = np.array([sat_ticks,
                        np.inf if lim.max_speed_counts_s is None else lim.max_speed_counts_s,
                        np.inf if lim.max_deflection_counts is None else lim.max_deflection_counts,
                        np.inf if imp.drive_torque_limit_nm is None else imp.drive_torque_limit_nm])
-    return (Ad, Bu, Bt, pos, vel, nd, x0, Ac, Bc, Cc, Dc, xc0, rig.servo_multiple,
-            setup.r, u_ext, setup.dist_series.reshape(1, -1),
-            np.full(B, 0 if dd is None else dd.disk - 1, dtype=np.int64), pos_dist,
-            fc, fc * imp.breakaway_ratio, cog, np.array([p.khw / KE for p in plants]),
-            np.full(B, DISTURBANCE_NM_PER_V), flags, limits)
+    return _KernelArgs(
+        Ad=np.stack([d[0] for d in disc]), Bu=np.stack([d[1] for d in disc]),
+        Bt=np.stack([d[2] for d in disc]), pos=pos, vel=vel, n_disks=nd, x0=x0,
+        Ac=Ac, Bc=Bc, Cc=Cc, Dc=Dc, xc0=xc0, servo_multiple=rig.servo_multiple,
+        r=setup.r, u_ext=u_ext, dist_series=setup.dist_series.reshape(1, -1),
+        dist_disk=np.full(B, 0 if dd is None else dd.disk - 1, dtype=np.int64),
+        pos_dist=pos_dist, coulomb=fc, breakaway=fc * imp.breakaway_ratio,
+        cogging=np.tile([imp.cogging_nm, imp.ripple_fraction, imp.cogging_cycles_per_rev],
+                        (B, 1)),
+        drive_nm=np.array([p.khw / KE for p in plants]),
+        dist_nm=np.full(B, DISTURBANCE_NM_PER_V),
+        flags=np.array([imp.dac_saturation, imp.dac_quantization, imp.encoder_quantization,
+                        imp.computation_delay], dtype=np.bool_),
+        limits=limits)
 
 
 def _outputs(B: int, n: int, every: int):
@@ -608,7 +452,7 @@ def _execute(rig: Rig, setup: _Setup, plants, ccs, controllers) -> list[Run]:
     # a batch spreads its runs over the cores; a single run stays on one core
     kernel = _kernels.simulate_batch_parallel if len(plants) > 1 else _kernels.simulate_batch
     with np.errstate(all="ignore"):
-        kernel(*args, setup.sample_every, *outs)
+        kernel(*args.astuple(), setup.sample_every, *outs)
     return [_make_run(rig, setup, outs, b, plants[b], controllers[b]) for b in range(len(plants))]
 
 
@@ -616,9 +460,9 @@ def _run_callback(rig: Rig, setup: _Setup, controller: Callback) -> Run:
     n, m = setup.r.shape[0], rig.servo_multiple
     cc = CompiledController(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros(0), np.zeros(4),
                             np.zeros(0, dtype=np.int64), True)
-    args = list(_pack(rig, setup, [rig.params], [cc], np.zeros((1, n))))
+    args = _pack(rig, setup, [rig.params], [cc], np.zeros((1, n)))
     full = _outputs(1, n, 1)
-    x0, pos, quant = args[6], args[3], rig.imperfections.encoder_quantization
+    x0, pos, quant = args.x0, args.pos, rig.imperfections.encoder_quantization
     nd = rig.params.n_disks
     k = 0
     while k < n:
@@ -629,12 +473,14 @@ def _run_callback(rig: Rig, setup: _Setup, controller: Callback) -> Run:
         u = float(controller.fn(k * rig.Ts, float(setup.r[k]), y))
         if not math.isfinite(u):
             u = 1e300  # the kernel turns it into a divergence abort
-        args[13], args[14], args[15] = setup.r[seg], np.full((1, seg.stop - k), u), \
-            setup.dist_series[seg].reshape(1, -1)
+        # x0, xc0 and the carry row are updated in place by the kernel: the next segment
+        # continues from where this one stopped
+        seg_args = replace(args, r=setup.r[seg], u_ext=np.full((1, seg.stop - k), u),
+                           dist_series=setup.dist_series[seg].reshape(1, -1))
         outs = _outputs(1, seg.stop - k, 1)
         outs = (*outs[:4], full[4])
         with np.errstate(all="ignore"):
-            _kernels.simulate_batch(*args, 1, *outs)
+            _kernels.simulate_batch(*seg_args.astuple(), 1, *outs)
         cnt = int(outs[3][0, 4])
         full[0][:, :, k:k + cnt], full[1][:, k:k + cnt], full[2][:, k:k + cnt] = (
             outs[0][:, :, :cnt], outs[1][:, :cnt], outs[2][:, :cnt])

@@ -311,7 +311,7 @@ class OpenLoop:
         object.__setattr__(self, "gain", _real(self.gain, "gain"))
 
     def compile(self, Ts: float, n_disks: int = 3) -> CompiledController:
-        """u = gain * r (converted from volts when `volts`)."""
+        """U = gain * r (converted from volts when `volts`)."""
         from ndclab.rig.ecp205 import KC, KS
 
         _resolve_ts(None, Ts)

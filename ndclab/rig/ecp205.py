@@ -15,6 +15,7 @@ __all__ = [
     "KAKTKP",
     "KE",
     "KS",
+    "KHW_MANUAL",
     "WEIGHT_MASS_KG",
     "WEIGHT_RADIUS_M",
     "khw_nominal",
@@ -32,6 +33,9 @@ KC = 10.0 / 32768.0  #: DAC gain (V per DAC count).
 KAKTKP = 0.70  #: amplifier x torque constant x pulley ratio (N·m/V).
 KE = COUNTS_PER_REV / (2.0 * math.pi)  #: encoder gain (counts/rad).
 KS = 32.0  #: controller software gain (DAC counts per unit of control effort).
+#: §6.1i: "khw = 17.4 (This value may vary significantly from system-to-system)"; the manual's
+#: value, used by its plant models (``khw_nominal()`` is the A.1i gain chain, 17.41).
+KHW_MANUAL = 17.4
 
 WEIGHT_MASS_KG = 0.5  #: one brass weight (ECP manual: 500 g).
 WEIGHT_RADIUS_M = 0.025  #: radius of one brass weight (5.0 cm diameter).
@@ -80,7 +84,7 @@ class PlantParams:
     c3: float = 0.0
     k1: float = 0.0
     k2: float = 0.0
-    khw: float = 17.4
+    khw: float = KHW_MANUAL
 
     def __post_init__(self) -> None:
         if isinstance(self.config, bool) or not isinstance(self.config, int | np.integer):
@@ -171,7 +175,7 @@ def manual_plant(config: int = 2, inertia: str = "nominal") -> PlantParams:
     """
     if inertia not in ("nominal", "half", "double"):
         raise ValueError(f"inertia={inertia!r} must be 'nominal', 'half' or 'double'")
-    khw = 17.4  # §6.1i: "khw = 17.4 (This value may vary significantly from system-to-system)"
+    khw = KHW_MANUAL
     if config == 1:
         # A.1i Plant #1: "J=.0109; cstr=.948" with A=[0 1; 0 -cstr]. (Eq. 6.1-1i prints the
         # modal pole as s+.83; the J, c model uses the script's cstr.)

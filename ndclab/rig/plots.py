@@ -9,6 +9,8 @@ import control
 import numpy as np
 from matplotlib.ticker import NullFormatter
 
+from ndclab.rig.signals import signal_label
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
@@ -16,7 +18,7 @@ if TYPE_CHECKING:
     from ndclab.rig.trajectory import Trajectory
 
 __all__ = [
-    "signal_label", "plot_time", "plot_sweep", "plot_trajectory", "plot_bode", "plot_poles_hz",
+    "plot_time", "plot_sweep", "plot_trajectory", "plot_bode", "plot_poles_hz",
 ]
 
 TIME_LABEL = "Time (s)"
@@ -38,21 +40,6 @@ def _signals(signals: str | Sequence[str]) -> list[str]:
     return names
 
 
-def signal_label(name: str) -> str:
-    """Axis label with units for a Run signal name, e.g. ``"Encoder 1 Position (counts)"``.
-
-    Examples
-    --------
-    >>> from ndclab.rig.plots import signal_label
-    >>> signal_label("enc2")
-    'Encoder 2 Position (counts)'
-    """
-    from ndclab.rig.run import _SIGNAL_ALIASES, _SIGNAL_LABELS
-
-    key = _SIGNAL_ALIASES.get(name.lower().replace(" ", ""))
-    if key is None:
-        raise ValueError(f"signal={name!r} is unknown; use one of {sorted(_SIGNAL_LABELS)}")
-    return _SIGNAL_LABELS[key]
 
 
 def _ylabel(names: list[str]) -> str:
@@ -199,7 +186,8 @@ def plot_trajectory(traj: Trajectory, ax: Axes | None = None, n: int | None = No
 
 def _siso_response(sys: Any, omega: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """(omega rad/s, complex response) of a SISO LTI or FRD (at its own frequencies if
-    `omega` is None), via ``control.frequency_response``."""
+    `omega` is None), via ``control.frequency_response``.
+    """
     if not isinstance(sys, control.LTI):
         raise TypeError(f"sys={sys!r} must be a python-control LTI or FrequencyResponseData")
     if sys.ninputs != 1 or sys.noutputs != 1:

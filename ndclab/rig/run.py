@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ndclab.rig.signals import SIGNAL_ALIASES, SIGNAL_LABELS
 from ndclab.rig.trajectory import Trajectory
 
 if TYPE_CHECKING:
@@ -189,9 +190,9 @@ class Run:
 
     def signal(self, name: str) -> np.ndarray:
         """Signal by name: ``reference``, ``enc1``..``enc3``, ``control``, ``disturbance``."""
-        key = _SIGNAL_ALIASES.get(name.lower().replace(" ", ""), None)
+        key = SIGNAL_ALIASES.get(name.lower().replace(" ", ""), None)
         if key is None:
-            raise ValueError(f"signal={name!r} is unknown; use one of {sorted(_SIGNAL_LABELS)}")
+            raise ValueError(f"signal={name!r} is unknown; use one of {sorted(SIGNAL_LABELS)}")
         if key.startswith("enc"):
             return self.enc(int(key[3]))
         return getattr(self, {"control": "control_v", "disturbance": "disturbance_v"}.get(key, key))
@@ -283,20 +284,6 @@ class Run:
             abort=None if abort is None else Abort(**abort),
             meta=_json_restore(meta),
         )
-
-
-_SIGNAL_LABELS = {
-    "reference": "Commanded Position (counts)",
-    "enc1": "Encoder 1 Position (counts)",
-    "enc2": "Encoder 2 Position (counts)",
-    "enc3": "Encoder 3 Position (counts)",
-    "control": "Control Effort (V)",
-    "disturbance": "Disturbance (V)",
-}
-_SIGNAL_ALIASES = {k: k for k in _SIGNAL_LABELS} | {
-    "ref": "reference", "commanded": "reference", "control_v": "control",
-    "disturbance_v": "disturbance", "encoder1": "enc1", "encoder2": "enc2", "encoder3": "enc3",
-}
 
 
 def _json_default(obj: Any) -> Any:
