@@ -14,7 +14,11 @@ export PYDEVD_DISABLE_FILE_VALIDATION := 1
 # jupyter_server refuses to run as root unless allowed; CI runs as root.
 export JUPYTER_ALLOW_ROOT := 1
 
-.PHONY: help book test lint unit nbval notebooks bench clean site-test
+UNIT     ?=
+WORK     ?= work
+LAB_PORT ?= 8888
+
+.PHONY: help book test lint unit nbval notebooks bench clean site-test lab lab-folder
 
 help:
 	@echo "make book       build the course site into book/_build/html (EDITION=instructor|student)"
@@ -22,12 +26,18 @@ help:
 	@echo "make notebooks  re-execute every lab in place (refresh stored outputs)"
 	@echo "make bench      run the speed benchmarks in bench/"
 	@echo "make site-test  build both editions from stored outputs, test them in headless Chromium"
+	@echo "make lab        (student) write your lab notebooks into work/ and open JupyterLab;"
+	@echo "                UNIT=42 picks your unit (default: the manual's apparatus)"
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 
 $(VENV)/.stamp-test: pyproject.toml constraints.txt | $(PY)
 	$(PIP) install -q -c constraints.txt -e ".[test]"
+	@touch $@
+
+$(VENV)/.stamp-lab: pyproject.toml constraints.txt | $(PY)
+	$(PIP) install -q -c constraints.txt -e ".[lab]"
 	@touch $@
 
 $(VENV)/.stamp-book: pyproject.toml constraints.txt | $(PY)
@@ -78,6 +88,15 @@ site-test: $(VENV)/.stamp-test $(VENV)/.stamp-book | $(CHROMIUM)
 	    NDCLAB_SITE_ARTIFACTS=test-artifacts/site/$$ed \
 	        $(PY) -m pytest -q -p no:cacheprovider tests/site || exit 1; \
 	done
+
+# The student's command: the student edition of every lab for UNIT in $(WORK)/ (notebooks
+# already there are never overwritten), then JupyterLab on that folder.
+lab-folder: $(VENV)/.stamp-lab
+	$(PY) -m ndclab lab $(WORK) $(if $(UNIT),--unit $(UNIT))
+
+lab: lab-folder
+	cd $(WORK) && ../$(VENV)/bin/jupyter lab --no-browser --port $(LAB_PORT) \
+	    --ServerApp.allow_root=True --ServerApp.root_dir=.
 
 clean:
 	rm -rf book/_build book/labs

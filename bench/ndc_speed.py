@@ -7,7 +7,7 @@ Prints, side by side from one run (one core, after warm-up):
   (``nonlinear.ndcsim.simulate``), full PLRQC loop (7th-order C, four U1 paths, U3 NDC, Tustin,
   algebraic-loop solve) with the Dahl-friction mechanism;
 * ``ndc_ratio_vs_python_control``: the same loop as a python-control ``nlsys`` through
-  ``input_output_response`` (``ndclab.nonlinear.ndcsim.reference_simulation``);
+  ``input_output_response`` (``nonlinear.ndcref.reference_simulation``);
 * ``ndc_max_abs_diff_linear``: max |difference| of y and u between the two on a linear case
   (friction-free mechanism, small disturbance, no limit reached).
 
@@ -20,8 +20,8 @@ import time
 
 import numpy as np
 
-from ndclab.nonlinear import architectures as ndc
-from ndclab.nonlinear import ndcsim
+from ndclab.nonlinear import ndcdesign as ndc
+from ndclab.nonlinear import ndcref, ndcsim
 from ndclab.obrien2019 import paper, voicecoil
 
 FS = 5000.0
@@ -35,7 +35,7 @@ def build_plrqc():
     C = paper.nyquist_stable_controller(P)
     CAS = paper.surrogate_cas(P)
     u3 = ndc.design_u3ndc(P, C, CAS)
-    models = [g * P for g in (0.8, 0.6, 0.45)]  # gain shifts, as voicecoil.DiminishingModels
+    models = [g * P for g in (0.8, 0.6, 0.45)]  # gain shifts, as in obrien2019.DiminishingModels
     return P, ndc.design_plrqc(P, C, models, LIMITS, quiescent=CAS, u3=u3)
 
 
@@ -55,7 +55,7 @@ def main() -> None:
 
     n_ref = 1500
     t0 = time.process_time()
-    y_ref, u_ref = ndcsim.reference_simulation(q, mech, d[:n_ref], FS)
+    y_ref, u_ref = ndcref.reference_simulation(q, mech, d[:n_ref], FS)
     t_ref = time.process_time() - t0
     steps_ref = n_ref / t_ref
     nonlin_diff = max(np.abs(r.y[:n_ref] - y_ref).max(), np.abs(r.u[:n_ref] - u_ref).max())
@@ -63,7 +63,7 @@ def main() -> None:
     lin = voicecoil.Mechanism(friction_n=0.0)
     d_lin = 0.002 * np.random.default_rng(1).standard_normal(3000)
     r_lin = ndcsim.simulate(q, lin, d=d_lin)
-    y_l, u_l = ndcsim.reference_simulation(q, lin, d_lin, FS)
+    y_l, u_l = ndcref.reference_simulation(q, lin, d_lin, FS)
     diff_lin = max(np.abs(r_lin.y - y_l).max(), np.abs(r_lin.u - u_l).max())
 
     print(f"# PLRQC m={q.m}, bank orders {[b.nstates for b in q.blocks()]}, "

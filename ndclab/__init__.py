@@ -43,7 +43,7 @@ _NAMES = {
     "PlantParams": "ndclab.rig.ecp205",
     "manual_plant": "ndclab.rig.ecp205",
     "khw_nominal": "ndclab.rig.ecp205",
-    "check": "ndclab.course",
+    "check": "ndclab.course.check",  # the module itself
 }
 
 __all__ = ["__version__", *_SUBPACKAGES, *_NAMES]
@@ -69,12 +69,13 @@ def __getattr__(name: str) -> Any:
     if name in _SUBPACKAGES:
         return importlib.import_module(f"ndclab.{name}")
     if name in _NAMES:
-        value = getattr(importlib.import_module(_NAMES[name]), name)
+        module = importlib.import_module(_NAMES[name])
+        value = module if module.__name__.endswith("." + name) else getattr(module, name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'ndclab' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    """The public names, for tab completion."""
+    """Return the public names, for tab completion."""
     return sorted(__all__)

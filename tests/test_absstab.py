@@ -14,7 +14,6 @@ from ndclab.nonlinear.absstab import (  # noqa: E402
     circle_criterion,
     circle_criterion_mimo,
     finite_domain,
-    popov_criterion,
     sector_from_saturation,
 )
 from ndclab.nonlinear.charloci import (  # noqa: E402
@@ -30,6 +29,7 @@ from ndclab.nonlinear.descfcn import (  # noqa: E402
     relay_hysteresis_df,
     saturation_df,
 )
+from ndclab.nonlinear.popov import popov_criterion  # noqa: E402
 
 # G3 = 1/(s+1)^3.  G3(jw) = [(1 - 3u) + j w (u - 3)] / (1 + u)^3 with u = w^2.
 #  * Routh on (s+1)^3 + k = s^3 + 3s^2 + 3s + 1 + k: stable iff 9 > 1 + k, i.e. 0 < k < 8

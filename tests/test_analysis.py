@@ -1,4 +1,4 @@
-"""Tests for linear.analysis: margins, static stiffness, sensitivity, sine fit (§6.2i-6.10i)."""
+"""Tests for linear.analysis, .disturbance, .measure: margins, stiffness, sine fit (§6.2i-6.10i)."""
 
 import math
 
@@ -13,16 +13,11 @@ from ndclab.linear.analysis import (
     inertia_sensitivity,
     loop_margins,
     root_locus_data,
-    sine_fit,
-    static_stiffness,
 )
-from ndclab.linear.design import (
-    ControlLaw,
-    lqr_family,
-    pd_gains,
-    pole_placement,
-    rate_feedback_notch,
-)
+from ndclab.linear.design import ControlLaw, pd_gains, rate_feedback_notch
+from ndclab.linear.disturbance import static_stiffness
+from ndclab.linear.measure import sine_fit
+from ndclab.linear.statefb import lqr_family, pole_placement
 from ndclab.rig.ecp205 import KE, manual_plant, plant_matrices
 
 P1, P2 = manual_plant(1), manual_plant(2)
@@ -379,7 +374,7 @@ def test_sine_fit_errors():
 
 # ---------------------------------------------------------------- disturbance closed loop
 def test_disturbance_closed_loop_rigid_body_closed_form():
-    from ndclab.linear.analysis import disturbance_closed_loop
+    from ndclab.linear.disturbance import disturbance_closed_loop
 
     # theta/Td = KE / (J s^2 + (c + khw kd) s + khw kp) counts per N·m for a PD on J1
     kp, kd = 0.1, 0.016
@@ -391,7 +386,9 @@ def test_disturbance_closed_loop_rigid_body_closed_form():
 
 
 def test_disturbance_closed_loop_matches_frequency_domain_solve():
-    from ndclab.linear.analysis import _eval, _plant_fr, disturbance_closed_loop
+    from ndclab.linear._loops import eval_coeffs as _eval
+    from ndclab.linear._loops import plant_fr as _plant_fr
+    from ndclab.linear.disturbance import disturbance_closed_loop
 
     # independent route: theta = (I + Gu Cy^T)^-1 Gt e_disk at each frequency
     laws = [rate_feedback_notch(P2).law(), pole_placement(P2).law(),
@@ -410,7 +407,7 @@ def test_disturbance_closed_loop_matches_frequency_domain_solve():
 
 
 def test_disturbance_closed_loop_invariants():
-    from ndclab.linear.analysis import disturbance_closed_loop
+    from ndclab.linear.disturbance import disturbance_closed_loop
 
     # DC gain = KE / static stiffness (closed form of static_stiffness)
     law = pole_placement(P2).law()
@@ -433,7 +430,7 @@ def test_disturbance_closed_loop_invariants():
 
 
 def test_disturbance_closed_loop_errors():
-    from ndclab.linear.analysis import disturbance_closed_loop
+    from ndclab.linear.disturbance import disturbance_closed_loop
 
     with pytest.raises(ValueError, match="disk=3 must be a disk number"):
         disturbance_closed_loop(P2, K_67, 3)
@@ -449,7 +446,7 @@ def test_disturbance_closed_loop_errors():
 
 
 def test_sustained_oscillation():
-    from ndclab.linear.analysis import sustained_oscillation
+    from ndclab.linear.measure import sustained_oscillation
 
     t = np.arange(0, 8, 1e-3)
     grow = 100 * np.exp(0.1 * t) * np.sin(2 * np.pi * 3 * t)

@@ -59,12 +59,39 @@ def test_lqr_and_notch_checks():
     assert not check.notch_zeros(z * 1.1).passed
 
 
-def test_bad_input():
+def test_bad_input_is_a_fail_with_a_message_never_a_pass_or_a_crash():
     with pytest.raises(ValueError, match="at least one"):
-        check.identified_parameters()
-    with pytest.raises(ValueError, match="J1=nan"):
-        check.identified_parameters(J1=float("nan"))
-    with pytest.raises(ValueError, match="K must have 4 entries"):
-        check.lqr_gain([1.0, 2.0])
-    with pytest.raises(ValueError, match="zeros_rad_s"):
-        check.notch_zeros([1j])
+        check.identified_parameters()  # the instructor's misuse: nothing to check
+    cases = [  # (report, words the feedback must contain)
+        (check.identified_parameters(J1=float("nan")), "finite"),
+        (check.identified_parameters(J1=None), "not assigned"),
+        (check.identified_parameters(k1="1.37"), "must be a number"),
+        (check.pd_gains(None, 0.016, wn_hz=2.0, zeta=1.0), "not assigned"),
+        (check.pd_gains(float("inf"), 0.016, wn_hz=2.0, zeta=1.0), "finite"),
+        (check.pd_gains([0.1, 0.2], 0.016, wn_hz=2.0, zeta=1.0), "single number"),
+        (check.lqr_gain([1.0, 2.0]), "4 entries"),
+        (check.lqr_gain([float("nan")] * 4), "finite"),  # the issue: it said "too low"
+        (check.lqr_gain(None), "not assigned"),
+        (check.notch_zeros([1j]), "complex-conjugate pair"),
+        (check.notch_zeros(None), "complex-conjugate pair"),
+        (check.ndc_thresholds(None), "finite numbers"),  # the issue: it printed PASS
+        (check.ndc_thresholds([]), "finite numbers"),
+        (check.ndc_domain(None, limit=0.0055, kmin=0.9), "not assigned"),
+    ]
+    for report, words in cases:
+        assert not report.passed, str(report)
+        assert words in str(report), str(report)
+    with pytest.raises(ValueError, match="limit=nan"):
+        check.ndc_domain(0.006, limit=float("nan"), kmin=0.9)  # instructor's parameter
+
+
+def test_feedback_gives_direction_only_beyond_twice_the_tolerance():
+    # pd_gains tolerance 5 %: 7 % off is "close" (no direction), 12 % gives the direction
+    ref = check.pd_gains(0.10, 0.016, wn_hz=2.0, zeta=1.0)
+    assert ref.passed
+    kp_ok = 0.1  # within 5 % of the manual-unit reference (0.0989)
+    close = str(check.pd_gains(kp_ok * 1.07 / 0.989 * 0.989, 0.016, wn_hz=2.0, zeta=1.0))
+    assert "close" in close and "too" not in close.split("kd")[0]
+    far = str(check.pd_gains(kp_ok * 1.2, 0.016, wn_hz=2.0, zeta=1.0))
+    assert "too high" in far
+    assert "0.0989" not in far and "0.099" not in far  # never the value

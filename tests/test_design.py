@@ -1,4 +1,4 @@
-"""Tests for linear.design: PD, disturbance TFs, notch (A.2i), pole placement (A.3i), LQR (A.4i)."""
+"""Tests for linear.design (PD, disturbance TFs, notch A.2i) and linear.statefb (A.3i, A.4i)."""
 
 import control
 import numpy as np
@@ -9,14 +9,12 @@ from ndclab.linear.design import (
     ControlLaw,
     disturbance_tfs,
     lead_lag,
-    lqr_family,
     pd_gains,
     pd_natural_frequency,
-    pole_placement,
     rate_feedback_notch,
-    sylvester_matrix,
 )
 from ndclab.linear.sampling import sampled_loop_radius
+from ndclab.linear.statefb import lqr_family, pole_placement, sylvester_matrix
 from ndclab.rig.controllers import PID, StateFeedback
 from ndclab.rig.ecp205 import manual_plant, plant_matrices
 

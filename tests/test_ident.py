@@ -1,10 +1,10 @@
-"""Tests for ndclab.linear.ident: free response, J/c/k, khw, modal method, spin-down."""
+"""Tests for ndclab.linear.freedecay and .ident: free response, J/c/k, khw, modal, spin-down."""
 
 import control
 import numpy as np
 import pytest
 
-from ndclab.linear import ident
+from ndclab.linear import freedecay, ident
 
 # ECP manual §6.1i, 4 brass weights at 9 cm: Jw = 0.016825 kg·m² (exact for nominal values).
 JW = 0.016825
@@ -30,15 +30,15 @@ def ls_slope_bound(d, eps):
 
 def test_log_decrement_closed_form():
     peaks = 3.0 * np.exp(-0.07 * np.arange(6))
-    np.testing.assert_allclose(ident.log_decrement(peaks, 5), 0.07, rtol=1e-12)
-    np.testing.assert_allclose(ident.log_decrement(peaks, 1), 0.07, rtol=1e-12)
+    np.testing.assert_allclose(freedecay.log_decrement(peaks, 5), 0.07, rtol=1e-12)
+    np.testing.assert_allclose(freedecay.log_decrement(peaks, 1), 0.07, rtol=1e-12)
 
 
 @pytest.mark.parametrize("n_cycles", [None, 4])
 def test_free_response_noise_free(n_cycles):
     t = np.arange(0, 10, 1e-3)
     wn, zeta = 38.0, 0.01
-    fr = ident.free_response(t, 700.0 + damped(t, wn, zeta, 500.0, 0.7), n_cycles=n_cycles)
+    fr = freedecay.free_response(t, 700.0 + damped(t, wn, zeta, 500.0, 0.7), n_cycles=n_cycles)
     np.testing.assert_allclose(fr.omega_d, wn * np.sqrt(1 - zeta**2), rtol=1e-6)
     # rtol 1e-6 resolves ζ²/2 = 5e-5 (ζ = δ/2π instead of δ/sqrt(4π² + δ²)) and ωn vs ωd.
     np.testing.assert_allclose(fr.omega_n, wn, rtol=1e-6)
@@ -56,8 +56,8 @@ def test_free_response_quantized_within_derived_bound():
     t = np.arange(0, 6, 1e-3)
     wn, zeta, amp, q = 34.0, 0.04, 400.0, 1.0
     y = np.round(damped(t, wn, zeta, amp, 0.3))
-    fr = ident.free_response(t, y)
-    exact = ident.free_response(t, damped(t, wn, zeta, amp, 0.3))
+    fr = freedecay.free_response(t, y)
+    exact = freedecay.free_response(t, damped(t, wn, zeta, amp, 0.3))
     d = np.abs(np.diff(exact.peak_values))
     eps_d = 2 * (q / 2 + q / 8) + 2 * amp * (wn * 1e-3) ** 2 / 8
     bound = 2 * ls_slope_bound(d, eps_d / (d - eps_d)) / (2 * np.pi)
@@ -71,8 +71,8 @@ def test_free_response_linear_drift_within_derived_bound():
     # A drift r (counts/s) shifts consecutive extrema apart by ±r π/ωd alternately.
     t = np.arange(0, 8, 1e-3)
     wn, zeta, amp, r = 12.0, 0.01, 300.0, 3.0
-    fr = ident.free_response(t, damped(t, wn, zeta, amp) + r * t)
-    d = np.abs(np.diff(ident.free_response(t, damped(t, wn, zeta, amp)).peak_values))
+    fr = freedecay.free_response(t, damped(t, wn, zeta, amp) + r * t)
+    d = np.abs(np.diff(freedecay.free_response(t, damped(t, wn, zeta, amp)).peak_values))
     eps_d = r * np.pi / (wn * np.sqrt(1 - zeta**2)) * 1.01
     bound = 2 * ls_slope_bound(d, eps_d / (d - eps_d)) / (2 * np.pi)
     assert abs(fr.zeta - zeta) <= bound
@@ -86,7 +86,7 @@ def test_free_response_plot_returns_axes():
     import matplotlib.pyplot as plt
 
     t = np.arange(0, 3, 1e-3)
-    fr = ident.free_response(t, damped(t, 20.0, 0.05))
+    fr = freedecay.free_response(t, damped(t, 20.0, 0.05))
     fig, ax = plt.subplots()
     assert fr.plot(ax) is ax
     plt.close(fig)
@@ -95,8 +95,8 @@ def test_free_response_plot_returns_axes():
 def test_jck_round_trip_from_python_control_responses():
     J, k, c = 0.0019, 2.8, 0.0015
     t = np.arange(0, 8, 1e-3)
-    unloaded = ident.free_response(t, oscillator_free_response(J, c, k, t, 800.0))
-    loaded = ident.free_response(t, oscillator_free_response(J + JW, c, k, t, 800.0))
+    unloaded = freedecay.free_response(t, oscillator_free_response(J, c, k, t, 800.0))
+    loaded = freedecay.free_response(t, oscillator_free_response(J + JW, c, k, t, 800.0))
     p = ident.jck_from_free_oscillation(unloaded, loaded, JW)
     np.testing.assert_allclose(p.J, J, rtol=1e-5)
     np.testing.assert_allclose(p.J_loaded, J + JW, rtol=1e-6)
@@ -114,8 +114,8 @@ def test_jck_manual_values():
     t = np.arange(0, 8, 1e-3)
 
     def disk(wn, wnw, zeta):
-        return ident.jck_from_free_oscillation(ident.free_response(t, damped(t, wn, zeta)),
-                                               ident.free_response(t, damped(t, wnw, zeta)), JW)
+        return ident.jck_from_free_oscillation(freedecay.free_response(t, damped(t, wn, zeta)),
+                                               freedecay.free_response(t, damped(t, wnw, zeta)), JW)
 
     upper, lower = disk(38.0, 12.0, 0.01), disk(34.0, 12.0, 0.04)
     np.testing.assert_allclose(upper.J, 0.0019, atol=0.00005)
@@ -180,7 +180,7 @@ def test_modal_free_decay_two_modes():
     # ωp2 = 63.9, ζ = 0.012 (rad/s).
     t = np.arange(0, 20, 2e-3)
     y = 200 * damped(t, 35.18, 0.03) + 100 * damped(t, 63.9, 0.012, phase=1.0)
-    est = ident.modal_free_decay(t, np.round(y), [(4.0, 7.5), (8.5, 12.0)])
+    est = freedecay.modal_free_decay(t, np.round(y), [(4.0, 7.5), (8.5, 12.0)])
     np.testing.assert_allclose(est.omega_n, [35.18, 63.9], rtol=1e-3)
     np.testing.assert_allclose(est.zeta, [0.03, 0.012], rtol=0.02)
     assert len(est.modes) == 2
@@ -200,21 +200,21 @@ def test_spin_down_viscous_plus_coulomb():
 def test_errors():
     t = np.arange(0, 1, 1e-3)
     with pytest.raises(ValueError, match="too few peaks"):
-        ident.free_response(t, t**2)
+        freedecay.free_response(t, t**2)
     with pytest.raises(ValueError, match="equal length"):
-        ident.free_response(t, t[:-1])
+        freedecay.free_response(t, t[:-1])
     with pytest.raises(ValueError, match="n_cycles="):
-        ident.free_response(t, np.cos(50 * t), n_cycles=0)
+        freedecay.free_response(t, np.cos(50 * t), n_cycles=0)
     with pytest.raises(ValueError, match="n_cycles="):
-        ident.free_response(t, damped(t, 50.0, 0.01), n_cycles=50)
+        freedecay.free_response(t, damped(t, 50.0, 0.01), n_cycles=50)
     with pytest.raises(ValueError, match="min_fraction="):
-        ident.free_response(t, np.cos(50 * t), min_fraction=1.5)
+        freedecay.free_response(t, np.cos(50 * t), min_fraction=1.5)
     with pytest.raises(ValueError, match="strictly increasing"):
-        ident.free_response(t[::-1], np.cos(50 * t))
+        freedecay.free_response(t[::-1], np.cos(50 * t))
     with pytest.raises(ValueError, match="n="):
-        ident.log_decrement([1.0, 0.5], 2)
-    fr_fast = ident.free_response(t, damped(t, 50.0, 0.01))
-    fr_slow = ident.free_response(t, damped(t, 30.0, 0.01))
+        freedecay.log_decrement([1.0, 0.5], 2)
+    fr_fast = freedecay.free_response(t, damped(t, 50.0, 0.01))
+    fr_slow = freedecay.free_response(t, damped(t, 30.0, 0.01))
     with pytest.raises(ValueError, match="J_added="):
         ident.jck_from_free_oscillation(fr_fast, fr_slow, 0.0)
     with pytest.raises(ValueError, match="slower"):
@@ -230,11 +230,11 @@ def test_errors():
     with pytest.raises(ValueError, match="u_units="):
         ident.khw_from_acceleration(t, t**2, 1.0, 1.0, u_units="A")
     with pytest.raises(ValueError, match="bands_hz"):
-        ident.modal_free_decay(t, np.cos(50 * t), [1.0, 2.0])
+        freedecay.modal_free_decay(t, np.cos(50 * t), [1.0, 2.0])
     with pytest.raises(ValueError, match="each band"):
-        ident.modal_free_decay(t, np.cos(50 * t), [(2.0, 1.0)])
+        freedecay.modal_free_decay(t, np.cos(50 * t), [(2.0, 1.0)])
     with pytest.raises(ValueError, match="trim_s="):
-        ident.modal_free_decay(t, np.cos(50 * t), [(5.0, 10.0)], trim_s=0.6)
+        freedecay.modal_free_decay(t, np.cos(50 * t), [(5.0, 10.0)], trim_s=0.6)
     with pytest.raises(ValueError, match="omega\\[0\\]"):
         ident.spin_down(t, np.zeros_like(t))
     with pytest.raises(ValueError, match="samples before"):

@@ -5,6 +5,7 @@ import matplotlib
 import numpy as np
 import pytest
 
+from ndclab.nonlinear import loopfactors as lf
 from ndclab.nonlinear import loopshape as ls
 from ndclab.obrien2019 import paper
 from ndclab.obrien2019.voicecoil import surrogate_plant
@@ -21,7 +22,7 @@ def H(sys, f_hz):
 # ----------------------------------------------------------------------------- builders
 @pytest.mark.parametrize("f, zeta", [(10.0, 0.1), (200.0, 0.6), (7.0, 0.7)])
 def test_complex_poles_closed_form(f, zeta):
-    G = ls.complex_poles(f, zeta)
+    G = lf.complex_poles(f, zeta)
     # at w: (jw/w)^2 + 2 zeta j + 1 = 2 zeta j  ->  |G| = 1/(2 zeta), phase -90 deg
     np.testing.assert_allclose(abs(H(G, f)), 1 / (2 * zeta), rtol=1e-12)
     np.testing.assert_allclose(np.angle(H(G, f), deg=True), -90.0, atol=1e-9)
@@ -32,16 +33,16 @@ def test_complex_poles_closed_form(f, zeta):
 
 
 def test_complex_zeros_and_real_factors_closed_form():
-    np.testing.assert_allclose(abs(H(ls.complex_zeros(60.0, 0.25), 60.0)), 0.5, rtol=1e-12)
-    np.testing.assert_allclose(abs(H(ls.real_pole(10.0), 10.0)), 2**-0.5, rtol=1e-12)
-    np.testing.assert_allclose(np.angle(H(ls.real_pole(10.0), 10.0), deg=True), -45, atol=1e-9)
-    np.testing.assert_allclose(abs(H(ls.real_zero(4.0), 4.0)), 2**0.5, rtol=1e-12)
-    np.testing.assert_allclose(ls.real_zero(4.0).zeros(), [-TWO_PI * 4.0], rtol=1e-12)
+    np.testing.assert_allclose(abs(H(lf.complex_zeros(60.0, 0.25), 60.0)), 0.5, rtol=1e-12)
+    np.testing.assert_allclose(abs(H(lf.real_pole(10.0), 10.0)), 2**-0.5, rtol=1e-12)
+    np.testing.assert_allclose(np.angle(H(lf.real_pole(10.0), 10.0), deg=True), -45, atol=1e-9)
+    np.testing.assert_allclose(abs(H(lf.real_zero(4.0), 4.0)), 2**0.5, rtol=1e-12)
+    np.testing.assert_allclose(lf.real_zero(4.0).zeros(), [-TWO_PI * 4.0], rtol=1e-12)
 
 
 @pytest.mark.parametrize("octaves", [1.0, 2.0, 3.0])
 def test_lead_closed_form(octaves):
-    L = ls.lead(100.0, octaves)
+    L = lf.lead(100.0, octaves)
     r = 2 ** (octaves / 2)
     np.testing.assert_allclose(L.zeros(), [-TWO_PI * 100 / r], rtol=1e-12)
     np.testing.assert_allclose(L.poles(), [-TWO_PI * 100 * r], rtol=1e-12)
@@ -56,9 +57,9 @@ def test_lead_closed_form(octaves):
 
 def test_zpk_hz_and_cascade_match_the_polynomial_product():
     zeros, poles = [4.0, (15.0, 0.11)], [(7.0, 0.7), (10.0, 0.11), 100.0]
-    S = ls.zpk_hz(zeros, poles, gain=3.0)
-    prod = 3.0 * ls.real_zero(4.0) * ls.complex_zeros(15.0, 0.11)
-    prod = prod * ls.complex_poles(7.0, 0.7) * ls.complex_poles(10.0, 0.11) * ls.real_pole(100.0)
+    S = lf.zpk_hz(zeros, poles, gain=3.0)
+    prod = 3.0 * lf.real_zero(4.0) * lf.complex_zeros(15.0, 0.11)
+    prod = prod * lf.complex_poles(7.0, 0.7) * lf.complex_poles(10.0, 0.11) * lf.real_pole(100.0)
     f = np.logspace(-1, 3, 50)
     np.testing.assert_allclose(np.asarray(S(1j * TWO_PI * f)), np.asarray(prod(1j * TWO_PI * f)),
                                rtol=1e-9)
@@ -70,23 +71,23 @@ def test_zpk_hz_and_cascade_match_the_polynomial_product():
 
 def test_cascade_improper_and_type_errors():
     with pytest.raises(ValueError, match="improper"):
-        ls.cascade(ls.real_zero(1.0), ls.real_zero(2.0), ls.real_pole(3.0))
+        lf.cascade(lf.real_zero(1.0), lf.real_zero(2.0), lf.real_pole(3.0))
     with pytest.raises(ValueError, match="factors"):
-        ls.cascade()
+        lf.cascade()
     with pytest.raises(TypeError, match="factor 0"):
-        ls.cascade(control.ss(-1, 1, 1, 0))
+        lf.cascade(control.ss(-1, 1, 1, 0))
     with pytest.raises(ValueError, match="order > 2"):
-        ls.cascade(control.tf([1.0], [1.0, 3.0, 3.0, 1.0]))
+        lf.cascade(control.tf([1.0], [1.0, 3.0, 3.0, 1.0]))
 
 
 @pytest.mark.parametrize("builder, args, match", [
-    (ls.real_zero, (-1.0,), "f_hz=-1.0"),
-    (ls.real_pole, (0.0,), "f_hz=0.0"),
-    (ls.complex_poles, (-5.0, 0.1), "f_hz=-5.0"),
-    (ls.complex_poles, (5.0, 0.0), "zeta=0.0"),
-    (ls.complex_zeros, (5.0, -0.2), "zeta=-0.2"),
-    (ls.lead, (100.0, 0.0), "octaves=0.0"),
-    (ls.lead, (-100.0, 2.0), "f_center_hz=-100.0"),
+    (lf.real_zero, (-1.0,), "f_hz=-1.0"),
+    (lf.real_pole, (0.0,), "f_hz=0.0"),
+    (lf.complex_poles, (-5.0, 0.1), "f_hz=-5.0"),
+    (lf.complex_poles, (5.0, 0.0), "zeta=0.0"),
+    (lf.complex_zeros, (5.0, -0.2), "zeta=-0.2"),
+    (lf.lead, (100.0, 0.0), "octaves=0.0"),
+    (lf.lead, (-100.0, 2.0), "f_center_hz=-100.0"),
 ])
 def test_builders_reject_bad_values(builder, args, match):
     with pytest.raises(ValueError, match=match):

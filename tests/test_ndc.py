@@ -6,6 +6,7 @@ import pytest
 
 from ndclab.nonlinear import architectures as ndc
 from ndclab.nonlinear import lti
+from ndclab.nonlinear import ndcdesign as nd
 from ndclab.nonlinear.architectures import U3NDC, U1Path
 from ndclab.obrien2019 import paper
 
@@ -168,13 +169,13 @@ def test_error_paths(ndc_loop):
     P, C, CAS, models = ndc_loop["P"], ndc_loop["C"], ndc_loop["CAS"], ndc_loop["models"]
     u3 = ndc_loop["gd"].u3
     with pytest.raises(ValueError, match="strictly decreasing"):
-        ndc.design_plr(P, C, models, [0.012, 0.014, 0.005, 0.003])
+        nd.design_plr(P, C, models, [0.012, 0.014, 0.005, 0.003])
     with pytest.raises(ValueError, match="limits"):
-        ndc.design_plr(P, C, models[:3], LIMS4)
+        nd.design_plr(P, C, models[:3], LIMS4)
     with pytest.raises(ValueError, match="m-1 models"):
-        ndc.design_plrqc(P, C, models, LIMS4, quiescent=CAS)
+        nd.design_plrqc(P, C, models, LIMS4, quiescent=CAS)
     with pytest.raises(ValueError, match="limits=.*must be positive"):
-        ndc.design_plr(P, C, models[:2], [0.01, -0.002])
+        nd.design_plr(P, C, models[:2], [0.01, -0.002])
     with pytest.raises(ValueError, match="limit=-0.1 must be positive"):
         U1Path(C, -0.1)
     with pytest.raises(ValueError, match="B3=0 must be positive"):
@@ -182,7 +183,7 @@ def test_error_paths(ndc_loop):
     with pytest.raises(ValueError, match="below the actuator limit"):
         ndc.PLR(C, u3, (U1Path(C, 0.3),))
     with pytest.raises(ValueError, match="SISO"):
-        ndc.design_gdndc(P, ct.ss(np.eye(2) * -1, np.eye(2), np.eye(2), 0), CAS)
+        nd.design_gdndc(P, ct.ss(np.eye(2) * -1, np.eye(2), np.eye(2), 0), CAS)
     with pytest.raises(TypeError, match="StateSpace"):
         U1Path("N", 0.1)
     with pytest.raises(ValueError, match="gains has shape"):
@@ -207,10 +208,10 @@ def surrogate():
     P = voicecoil.surrogate_plant()
     C = paper.nyquist_stable_controller(P)
     CAS = paper.surrogate_cas(P)
-    gd = ndc.design_gdndc(P, C, CAS)
+    gd = nd.design_gdndc(P, C, CAS)
     # U1 models: gain shifts of P, as voicecoil.DiminishingModels fits them (§6.5)
     models = [g * P for g in (0.8, 0.6, 0.45)]
-    q = ndc.design_plrqc(P, C, models, LIMS4, quiescent=CAS, u3=gd.u3)
+    q = nd.design_plrqc(P, C, models, LIMS4, quiescent=CAS, u3=gd.u3)
     return dict(P=P, C=C, gd=gd, q=q)
 
 
@@ -255,10 +256,10 @@ def test_surrogate_sector2_needs_the_18hz_cas_pair(surrogate):
 
     P, C, d = surrogate["P"], surrogate["C"], NscDesign()
     cas = paper.surrogate_cas(P, pair_hz=d.zeros_a_hz, pair_zeta=d.zeta_za)
-    r = _circle(ndc.design_gdndc(P, C, cas), P, 2)
+    r = _circle(nd.design_gdndc(P, C, cas), P, 2)
     assert not r.passed and r.min_eig_value < -5
     np.testing.assert_allclose(r.omega_min_eig / (2 * np.pi), 16.0, atol=1.0)
-    assert _circle(ndc.design_gdndc(P, C, cas), P, 1).passed  # Sector 1 does not see it
+    assert _circle(nd.design_gdndc(P, C, cas), P, 1).passed  # Sector 1 does not see it
 
 
 def test_surrogate_cas_errors(surrogate):

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from ndclab.nonlinear import architectures as ndc
-from ndclab.nonlinear import ndcsim
+from ndclab.nonlinear import limitcycle, ndcref, ndcsim
+from ndclab.nonlinear import ndcdesign as nd
 from ndclab.nonlinear.architectures import U3NDC, U1Path
 from ndclab.obrien2019 import paper
 
@@ -30,7 +31,7 @@ def test_matches_python_control_nlsys(ndc_loop, name, d_rms):
     """numba loop == python-control input_output_response of the same sampled loop."""
     d = d_rms * np.random.default_rng(3).standard_normal(1200)
     r = ndcsim.simulate(ndc_loop[name], ndc_loop["P"], d=d)
-    y_ref, u_ref = ndcsim.reference_simulation(ndc_loop[name], ndc_loop["P"], d)
+    y_ref, u_ref = ndcref.reference_simulation(ndc_loop[name], ndc_loop["P"], d)
     if d_rms > 0.1:  # the saturations are really exercised
         assert np.max(np.abs(r.u)) > 0.2
         assert np.max(np.abs(r.b[-1])) == pytest.approx(0.2)
@@ -109,7 +110,7 @@ def _t(n=40000):
 def test_limit_cycle_detector_sine_plus_noise():
     rng = np.random.default_rng(11)
     y = 0.02 * np.sin(_hz(47.3) * _t() + 0.4) + 0.004 * rng.standard_normal(_t().size)
-    lc = ndcsim.detect_limit_cycle(y, FS)
+    lc = limitcycle.detect_limit_cycle(y, FS)
     assert lc is not None
     np.testing.assert_allclose(lc.frequency_hz, 47.3, atol=0.3)
     np.testing.assert_allclose(lc.amplitude, 0.02, rtol=0.05)
@@ -118,27 +119,27 @@ def test_limit_cycle_detector_sine_plus_noise():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_limit_cycle_detector_no_false_positive(seed):
     rng = np.random.default_rng(seed)
-    assert ndcsim.detect_limit_cycle(rng.standard_normal(40000), FS) is None
+    assert limitcycle.detect_limit_cycle(rng.standard_normal(40000), FS) is None
     # a decaying oscillation is not sustained
     t = _t()
     y = np.exp(-t / 1.5) * np.sin(_hz(30) * t) + 1e-4 * rng.standard_normal(t.size)
-    assert ndcsim.detect_limit_cycle(y, FS) is None
+    assert limitcycle.detect_limit_cycle(y, FS) is None
     # a lowpass-filtered (coloured) noise is not a line either
     from scipy.signal import butter, lfilter
 
     b, a = butter(2, [40 / (FS / 2), 80 / (FS / 2)], btype="band")
-    assert ndcsim.detect_limit_cycle(lfilter(b, a, rng.standard_normal(t.size)), FS) is None
+    assert limitcycle.detect_limit_cycle(lfilter(b, a, rng.standard_normal(t.size)), FS) is None
 
 
 def test_limit_cycle_detector_errors():
     with pytest.raises(ValueError, match="record too short"):
-        ndcsim.detect_limit_cycle(np.zeros(1000), FS)
+        limitcycle.detect_limit_cycle(np.zeros(1000), FS)
     with pytest.raises(ValueError, match="fs=-1"):
-        ndcsim.detect_limit_cycle(np.zeros(40000), -1)
+        limitcycle.detect_limit_cycle(np.zeros(40000), -1)
     with pytest.raises(ValueError, match="1-d"):
-        ndcsim.detect_limit_cycle(np.zeros((2, 40000)), FS)
+        limitcycle.detect_limit_cycle(np.zeros((2, 40000)), FS)
     with pytest.raises(ValueError, match="min_concentration"):
-        ndcsim.detect_limit_cycle(np.zeros(40000), FS, min_concentration=2)
+        limitcycle.detect_limit_cycle(np.zeros(40000), FS, min_concentration=2)
 
 
 def test_spectrum_of_white_disturbance_and_plot(ndc_loop):
@@ -187,7 +188,7 @@ def test_surrogate_mechanism_limit_cycles():
 
     P = voicecoil.surrogate_plant()
     C = paper.nyquist_stable_controller(P)
-    gd = ndc.design_gdndc(P, C, paper.surrogate_cas(P))
+    gd = nd.design_gdndc(P, C, paper.surrogate_cas(P))
     archs = {"linear": ndc.LinearLoop(C), "GDNDC": gd}
     out = ndcsim.simulate_batch(archs, voicecoil.Mechanism(),
                               levels=voicecoil.disturbance_levels((0, 4)),
@@ -230,7 +231,7 @@ def _surrogate_plrqc():
     C = paper.nyquist_stable_controller(P)
     CAS = paper.surrogate_cas(P)
     models = [g * P for g in (0.8, 0.6, 0.45)]
-    return ndc.design_plrqc(P, C, models, LIMS4, quiescent=CAS, u3=ndc.design_u3ndc(P, C, CAS))
+    return nd.design_plrqc(P, C, models, LIMS4, quiescent=CAS, u3=nd.design_u3ndc(P, C, CAS))
 
 
 def test_sparse_realization_balances_interconnected_tndc3():
@@ -266,7 +267,7 @@ def test_fast_modal_bank_matches_reference_on_surrogate():
     lin = voicecoil.Mechanism(friction_n=0.0)
     d = 0.002 * np.random.default_rng(1).standard_normal(800)
     r = ndcsim.simulate(q, lin, d=d)
-    y, u = ndcsim.reference_simulation(q, lin, d, FS)
+    y, u = ndcref.reference_simulation(q, lin, d, FS)
     assert np.abs(r.u).max() < min(LIMS4)  # linear case
     np.testing.assert_allclose(r.y, y, rtol=0, atol=1e-9 * np.abs(y).max())
     np.testing.assert_allclose(r.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
@@ -282,7 +283,7 @@ def test_schur_fallback_bank_matches_reference():
     d = 0.5 * np.random.default_rng(2).standard_normal(1500)
     r = ndcsim.simulate(lin, P, d=d)
     assert np.abs(r.u).max() > 0.05  # B3 reached
-    y, u = ndcsim.reference_simulation(lin, P, d, FS)
+    y, u = ndcref.reference_simulation(lin, P, d, FS)
     np.testing.assert_allclose(r.y, y, rtol=0, atol=1e-9 * np.abs(y).max())
     np.testing.assert_allclose(r.u, u, rtol=0, atol=1e-9 * np.abs(u).max())
 

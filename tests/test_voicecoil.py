@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from ndclab.nonlinear import mechanism_kernel as mk
+from ndclab.obrien2019 import identification as ident
 from ndclab.obrien2019 import voicecoil as vc
 from ndclab.obrien2019.paper import nyquist_stable_controller
 
@@ -147,7 +148,7 @@ def test_friction_force_bounded_and_finite_for_wild_inputs():
 def fig7():
     mech = vc.Mechanism()
     rng = np.random.default_rng(2019)
-    return {r: vc.identify_at_rms(mech, r, rng=rng) for r in (0.01, 0.05, 0.1, 0.2, 0.4, 0.6)}
+    return {r: ident.identify_at_rms(mech, r, rng=rng) for r in (0.01, 0.05, 0.1, 0.2, 0.4, 0.6)}
 
 
 def band(est, lo, hi, P=None):
@@ -204,14 +205,14 @@ def test_quiet_input_is_zero_slope_and_low(fig7, P):
 
 
 def test_choose_eps1_reproduces_default():
-    e = vc.choose_eps1(vc.Mechanism(), rng=0)
+    e = ident.choose_eps1(vc.Mechanism(), rng=0)
     np.testing.assert_allclose(e, vc.DEFAULT_EPS1_V, rtol=0.15)
     assert vc.DEFAULT_EPS1_V < 0.2
     np.testing.assert_allclose(vc.InputDomains().eps1, vc.DEFAULT_EPS1_V, rtol=0)
 
 
 def test_diminishing_models_are_ordered():
-    dm = vc.fit_diminishing_models(vc.Mechanism(), rng=5, duration_s=4.0)
+    dm = ident.fit_diminishing_models(vc.Mechanism(), rng=5, duration_s=4.0)
     assert len(dm.models) == 4
     mags = [mag_db(Pi, [2.0, 10.0, 40.0]) for Pi in dm.models]
     for a, b in zip(mags[:-1], mags[1:], strict=True):
@@ -219,7 +220,7 @@ def test_diminishing_models_are_ordered():
     assert all(g < 0 for g in dm.gain_db)
     assert dm.residual_db[0] < 1.0
     with pytest.raises(ValueError, match="decreasing"):
-        vc.fit_diminishing_models(vc.Mechanism(), rng=0, rms_v=(0.05, 0.1))
+        ident.fit_diminishing_models(vc.Mechanism(), rng=0, rms_v=(0.05, 0.1))
 
 
 # ----------------------------------------------------------------------------- domains, levels
@@ -276,7 +277,7 @@ def test_disturbance_scaling_and_errors():
 ])
 def test_identify_rejects_bad_values(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        vc.identify_at_rms(vc.Mechanism(), rng=0, **kwargs)
+        ident.identify_at_rms(vc.Mechanism(), rng=0, **kwargs)
 
 
 def test_mechanism_validation():
@@ -307,7 +308,7 @@ def test_modulus_shape_closed_forms():
     s = control.tf("s")
     ref = 100.0 / (s / (TWO_PI * 0.5) + 1)            # first order from 0.5 Hz
     est = _exact_estimate(ref * 0.5, f)               # -6.02 dB gain shift, same shape
-    sh = vc.modulus_shape(est, ref)
+    sh = ident.modulus_shape(est, ref)
     np.testing.assert_allclose(sh.deficit_db, 20 * np.log10(2.0), atol=1e-9)   # exact
     np.testing.assert_allclose(sh.hf_deficit_db, 20 * np.log10(2.0), atol=1e-9)
     # first order well above its pole: -20 log10(2) dB/oct, within the (0.5/10)^2 bend
@@ -316,9 +317,9 @@ def test_modulus_shape_closed_forms():
     se_bin = 20 / np.log(10) * np.sqrt(0.01 / (2 * 10 * 0.99))
     np.testing.assert_allclose(sh.deficit_se_db, se_bin / np.sqrt(5), rtol=1e-12)
     # an FrfEstimate reference on the same grid gives the same numbers
-    sh2 = vc.modulus_shape(est, _exact_estimate(ref, f))
+    sh2 = ident.modulus_shape(est, _exact_estimate(ref, f))
     np.testing.assert_allclose(sh2.deficit_db, sh.deficit_db, rtol=1e-12)
-    flat = vc.modulus_shape(_exact_estimate(control.tf([3.0], [1.0]), f), ref)
+    flat = ident.modulus_shape(_exact_estimate(control.tf([3.0], [1.0]), f), ref)
     np.testing.assert_allclose(flat.slope_db_per_oct, 0.0, atol=1e-9)
 
 
@@ -326,12 +327,12 @@ def test_modulus_shape_errors():
     f = np.arange(0.0, 1001.0, 2.0)
     est = _exact_estimate(control.tf([1.0], [1.0, 1.0]), f)
     with pytest.raises(TypeError, match="est must be an FrfEstimate"):
-        vc.modulus_shape(np.ones(3), vc.surrogate_plant())
+        ident.modulus_shape(np.ones(3), vc.surrogate_plant())
     with pytest.raises(TypeError, match="reference must be"):
-        vc.modulus_shape(est, 3.0)
+        ident.modulus_shape(est, 3.0)
     with pytest.raises(ValueError, match="frequency grid"):
-        vc.modulus_shape(est, _exact_estimate(control.tf([1.0], [1.0]), f[:-1]))
+        ident.modulus_shape(est, _exact_estimate(control.tf([1.0], [1.0]), f[:-1]))
     with pytest.raises(ValueError, match="fewer than two"):
-        vc.modulus_shape(est, vc.surrogate_plant(), deficit_band=(16.5, 17.5))
+        ident.modulus_shape(est, vc.surrogate_plant(), deficit_band=(16.5, 17.5))
     with pytest.raises(ValueError, match="f_band"):
-        vc.modulus_shape(est, vc.surrogate_plant(), slope_band=(50.0, 10.0))
+        ident.modulus_shape(est, vc.surrogate_plant(), slope_band=(50.0, 10.0))

@@ -1,11 +1,13 @@
-"""Course tooling: answer checks, editions, widgets, course map, reproduction, build tools."""
+"""Course tooling: answer checks, editions, widgets, course map, reproduction, build tools.
+
+The modules that need heavy or optional packages (``widgets``: matplotlib and ipywidgets;
+``grading``, ``sandbox``: nbclient and a kernel) are imported when used:
+``from ndclab.course import widgets``.
+"""
 
 from __future__ import annotations
 
-from ndclab.course import build, check, cli, coursemap, edition, repro, widgets  # noqa: F401
-from ndclab.course.cli import (
-    main,
-)
+from ndclab.course import check, coursemap, edition, exercises, myst, repro, workspace  # noqa: F401
 from ndclab.course.coursemap import (
     LABS,
     SEMESTER,
@@ -22,16 +24,19 @@ from ndclab.course.repro import (
     classify,
     reproduction_dir,
 )
+from ndclab.course.workspace import design_plant, save_identified, work_dir
 
 __all__ = [
     "check",
-    "cli",
     "coursemap",
     "edition",
+    "exercises",
+    "myst",
+    "workspace",
+    "design_plant",
+    "save_identified",
+    "work_dir",
     "repro",
-    "widgets",
-    "build",
-    "main",
     "LABS",
     "SEMESTER",
     "Lab",

@@ -1,28 +1,166 @@
-"""The command line behind ``python -m ndclab``: student and instructor editions."""
+"""The command line behind ``python -m ndclab``: editions, work folders, units, grading."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+import zlib
+from pathlib import Path
 
-from ndclab.course.edition import write_edition
+__all__ = ["main", "unit_for"]
 
-__all__ = ["main"]
+_LABS = Path(__file__).resolve().parents[2] / "labs"
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ndclab", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    for name in ("student-edition", "instructor-edition"):
-        p = sub.add_parser(name, help=f"write the {name.split('-')[0]} notebooks")
-        p.add_argument("src", help="folder with the lab notebooks, e.g. labs/")
-        p.add_argument("out", help="output folder")
-    args = parser.parse_args(argv)
+def unit_for(student: str) -> int:
+    """Return a stable unit number for a student id (used when the roster gives none).
+
+    Parameters
+    ----------
+    student : str
+        Student id.
+
+    Returns
+    -------
+    int
+        A unit in 1000-9999, the same on every machine and run.
+
+    Examples
+    --------
+    >>> unit_for("ada") == unit_for("ada"), 1000 <= unit_for("ada") <= 9999
+    (True, True)
+    """
+    return 1000 + zlib.crc32(student.encode("utf-8")) % 9000
+
+
+def _roster_units(path: str) -> dict[str, int | None]:
+    from ndclab.course.grading import read_roster
+
+    return {s: (unit_for(s) if u is None else u) for s, u in read_roster(path).items()}
+
+
+def _cmd_edition(args: argparse.Namespace) -> int:
+    from ndclab.course.edition import write_edition
+
     edition = args.command.split("-")[0]
-    for path in write_edition(args.src, args.out, edition):
+    for path in write_edition(args.src, args.out, edition, unit=getattr(args, "unit", None),
+                              force=args.force):
         print(path)
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def _cmd_handouts(args: argparse.Namespace) -> int:
+    from ndclab.course.edition import write_edition
+
+    for student, unit in _roster_units(args.roster).items():
+        n = len(write_edition(args.src, Path(args.out) / student, "student", unit=unit,
+                              force=args.force))
+        print(f"{student}: unit {unit}, {n} notebooks in {Path(args.out) / student}")
+    return 0
+
+
+def _cmd_lab(args: argparse.Namespace) -> int:
+    from ndclab.course.edition import write_edition
+    from ndclab.course.workspace import MARKER
+
+    work = Path(args.work)
+    work.mkdir(parents=True, exist_ok=True)
+    marker = work / MARKER
+    old = marker.read_text().strip() if marker.is_file() else None
+    if old is not None and old != repr(args.unit):
+        print(f"note: {work} was made for unit {old}; notebooks already there keep it "
+              f"(delete them to start again with unit {args.unit!r})")
+    marker.write_text(repr(args.unit) + "\n")
+    written = write_edition(args.labs, work, "student", unit=args.unit, keep_existing=True)
+    kept = len(list(work.glob("[0-9][0-9]_*.ipynb"))) - len(written)
+    print(f"{work}: {len(written)} new student notebooks for unit {args.unit!r}, "
+          f"{kept} of yours kept as they are")
+    return 0
+
+
+def _cmd_units(args: argparse.Namespace) -> int:
+    from ndclab.rig.apparatus import Rig
+
+    print("student         unit    khw     J1 (P#1)  J1 (P#2)  J2 (P#2)  k1 (P#2)  c1 (P#2)  "
+          "c2 (P#2)")
+    for student, unit in _roster_units(args.roster).items():
+        p1, p2 = Rig(config=1, unit=unit).params, Rig(config=2, unit=unit).params
+        print(f"{student:<15} {unit!s:>5}  {p2.khw:6.2f}  {p1.J1:.5f}   {p2.J1:.5f}   "
+              f"{p2.J2:.5f}   {p2.k1:.4f}    {p2.c1:.5f}   {p2.c2:.5f}")
+    return 0
+
+
+def _cmd_grade(args: argparse.Namespace) -> int:
+    from ndclab.course.grading import (
+        answer_key,
+        grade_submissions,
+        read_roster,
+        write_grades,
+    )
+
+    roster = {s: (unit_for(s) if u is None else u) for s, u in read_roster(args.roster).items()}
+    key = answer_key(args.labs)
+    hide = [Path(args.labs).resolve(), Path(args.roster).resolve().parent]
+    rows = grade_submissions(args.submissions, roster, key, timeout_s=args.timeout,
+                             mem_mb=args.mem_mb, cpu_s=args.cpu_s,
+                             hide=[h for h in hide if h != Path(args.submissions).resolve()])
+    write_grades(rows, args.out)
+    n_pass = sum(r.verdict == "pass" for r in rows)
+    print(f"{len(roster)} students, {len(rows)} rows, {n_pass} passing exercises -> {args.out}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``python -m ndclab COMMAND ...``; see ``python -m ndclab --help``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 on success, 2 on a refused request (the reason is printed).
+    """
+    parser = argparse.ArgumentParser(prog="python -m ndclab", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name in ("student-edition", "instructor-edition"):
+        p = sub.add_parser(name, help=f"write the {name.split('-')[0]} notebooks")
+        p.add_argument("src", help="folder with the instructor notebooks, e.g. labs/")
+        p.add_argument("out", help="output folder (not inside src)")
+        p.add_argument("--force", action="store_true", help="overwrite notebooks in out")
+        if name == "student-edition":
+            p.add_argument("--unit", type=int, default=None, help="the student's unit")
+        p.set_defaults(run=_cmd_edition)
+    p = sub.add_parser("handouts", help="a student edition per student of a roster")
+    p.add_argument("src")
+    p.add_argument("out")
+    p.add_argument("--roster", required=True, help="CSV with columns student,unit")
+    p.add_argument("--force", action="store_true")
+    p.set_defaults(run=_cmd_handouts)
+    p = sub.add_parser("lab", help="a student's work folder (what make lab writes)")
+    p.add_argument("work")
+    p.add_argument("--unit", type=int, default=None)
+    p.add_argument("--labs", default=str(_LABS))
+    p.set_defaults(run=_cmd_lab)
+    p = sub.add_parser("units", help="each student's unit and its true parameters (the key)")
+    p.add_argument("--roster", required=True)
+    p.set_defaults(run=_cmd_units)
+    p = sub.add_parser("grade", help="execute and grade submitted notebooks")
+    p.add_argument("submissions", help="folder with one sub-folder of notebooks per student")
+    p.add_argument("--roster", required=True)
+    p.add_argument("--out", required=True, help="grades CSV (feedback next to it)")
+    p.add_argument("--labs", default=str(_LABS), help="instructor notebooks (answer key)")
+    p.add_argument("--timeout", type=int, default=120, help="per-cell time limit, s")
+    p.add_argument("--mem-mb", type=int, default=4096, help="kernel memory limit, MiB")
+    p.add_argument("--cpu-s", type=int, default=600, help="kernel CPU-time limit, s")
+    p.set_defaults(run=_cmd_grade)
+    args = parser.parse_args(argv)
+    from ndclab.course.edition import EditionError
+
+    try:
+        return args.run(args)
+    except (EditionError, FileNotFoundError) as exc:
+        print(f"python -m ndclab {args.command}: {exc}", file=sys.stderr)
+        return 2

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 __all__ = ["LABS", "SEMESTER", "Lab", "course_map_markdown", "course_table", "plot_course_map"]
 
@@ -92,7 +96,24 @@ SEMESTER: tuple[tuple[str, tuple[int, ...], str], ...] = (
 
 
 def course_map_markdown(labs: tuple[Lab, ...] = LABS, image: str | None = None) -> str:
-    """The book page "Map of the course": dependencies, what each lab needs, a semester plan."""
+    """Return the book page "Map of the course": dependencies, needs, a semester plan.
+
+    The page holds the table of the labs (what each builds on and needs from earlier labs)
+    and the suggested semester, :data:`SEMESTER`.
+
+    Parameters
+    ----------
+    labs : tuple of Lab
+        The labs to list, in order; default :data:`LABS`, the whole course.
+    image : str or None
+        Path or URL of a dependency figure (e.g. drawn by :func:`plot_course_map`) to show
+        above the table; None shows no figure.
+
+    Returns
+    -------
+    str
+        The Markdown page, ending with a newline.
+    """
     lines = ["# Map of the course", "",
              "Each lab lists the labs it builds on and what it takes from them. Labs 01-10 "
              "follow the ECP Model 205 manual; labs 11-14 follow O'Brien & O'Brien (2019) on a "
@@ -113,6 +134,16 @@ def course_map_markdown(labs: tuple[Lab, ...] = LABS, image: str | None = None) 
 def course_table(labs: tuple[Lab, ...] = LABS) -> str:
     """Return the course map as a fixed-width text table.
 
+    Parameters
+    ----------
+    labs : tuple of Lab
+        The labs to list, in order; default :data:`LABS`, the whole course.
+
+    Returns
+    -------
+    str
+        A header line, then one line per lab: number, title, source and the labs it builds on.
+
     Examples
     --------
     >>> print(course_table().splitlines()[1][:30])
@@ -125,11 +156,23 @@ def course_table(labs: tuple[Lab, ...] = LABS) -> str:
     return "\n".join(rows)
 
 
-def plot_course_map(labs: tuple[Lab, ...] = LABS, ax=None):
+def plot_course_map(labs: tuple[Lab, ...] = LABS, ax: Axes | None = None) -> Axes:
     """Draw the labs as a dependency graph on ``ax`` and return the Axes.
 
     ECP labs run along the top row and the NDC labs along the bottom row; an arrow goes from
     a lab to every lab that builds on it.
+
+    Parameters
+    ----------
+    labs : tuple of Lab
+        The labs to list, in order; default :data:`LABS`, the whole course.
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None draws on a new 8 x 3 inch figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
     """
     import matplotlib.pyplot as plt
 

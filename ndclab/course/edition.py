@@ -1,15 +1,29 @@
-"""Instructor and student editions of the lab notebooks, from one source."""
+"""Instructor and student editions of the lab notebooks, from one source.
+
+The instructor notebooks in ``labs/`` are the source: executed, with every worked solution and
+the bookkeeping of the reproduction. The **student edition** of a lab is a plain-Jupyter
+worksheet for one unit: no stored outputs, no hidden asserts or reproduction cells, MyST
+turned into Jupyter markdown, ``UNIT = <unit>`` written in, every graded exercise reduced to
+its prompt, answer lines and check, and every other solution replaced by a prompt.
+"""
 
 from __future__ import annotations
 
 import copy
+import os
 import re
 from pathlib import Path
 
 import nbformat
+from nbformat import NotebookNode
+
+from ndclab.course.exercises import is_exercise, student_source
+from ndclab.course.myst import equation_numbers, to_jupyter_markdown
 
 __all__ = [
+    "DROPPED_TAGS",
     "SOLUTION_TAG",
+    "EditionError",
     "instructor_edition",
     "is_solution",
     "namespace_equations",
@@ -19,18 +33,31 @@ __all__ = [
 ]
 
 SOLUTION_TAG = "solution"
-
-_STUDENT_MARKDOWN = (
-    "```{admonition} Your answer\n"
-    "Write your answer here. Check your numbers with the `ndl.check` functions where the "
-    "lab offers one.\n```"
-)
-_STUDENT_CODE = "# Your solution here.\n"
+#: Cells the student edition leaves out: hidden asserts and the reproduction bookkeeping.
+DROPPED_TAGS = frozenset({"remove-cell", "repro"})
 _CHECK_MARK = "# check:"
+_UNIT_LINE = re.compile(r"^UNIT\s*=.*$", re.M)
+_QUESTION = re.compile(r"^\s*\*\*(?P<label>(?:Optional exercise |Question )?[A-Z0-9][\w.]*)\.?\*\*",
+                       re.M)
 
 
-def is_solution(cell) -> bool:
-    """Return True if a notebook cell is tagged as a worked solution."""
+class EditionError(ValueError):
+    """A notebook or a folder that an edition cannot be made from or written to."""
+
+
+def is_solution(cell: NotebookNode | dict) -> bool:
+    """Return True if a notebook cell is tagged as a worked solution.
+
+    Parameters
+    ----------
+    cell : nbformat.NotebookNode
+        A notebook cell.
+
+    Returns
+    -------
+    bool
+        Whether the cell has the ``solution`` tag.
+    """
     return SOLUTION_TAG in cell.get("metadata", {}).get("tags", [])
 
 
@@ -38,11 +65,26 @@ def _tags(cell) -> list[str]:
     return list(cell.get("metadata", {}).get("tags", []))
 
 
-def instructor_edition(nb):
+def _edition_of(nb) -> str | None:
+    return nb.metadata.get("ndclab", {}).get("edition")
+
+
+def instructor_edition(nb: NotebookNode) -> NotebookNode:
     """Return a copy of ``nb`` with each solution shown in a closed dropdown.
 
     Markdown solutions are wrapped in a ``dropdown`` admonition; code solutions keep their
-    output and get a ``hide-input`` toggle. The argument is not modified.
+    output and get a ``hide-input`` toggle. The argument is not modified, and a notebook
+    that is already an instructor edition is returned unchanged (no double wrapping).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        An instructor notebook from ``labs/``.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The edition for the book.
 
     Examples
     --------
@@ -55,6 +97,10 @@ def instructor_edition(nb):
     ::::{admonition} Solution
     """
     out = copy.deepcopy(nb)
+    if _edition_of(out) == "instructor":
+        return out
+    if _edition_of(out) == "student":
+        raise EditionError("this notebook is a student edition; make editions from labs/")
     for cell in out.cells:
         if not is_solution(cell):
             continue
@@ -64,14 +110,58 @@ def instructor_edition(nb):
             )
         elif cell.cell_type == "code":
             cell.metadata["tags"] = _tags(cell) + ["hide-input"]
+    out.metadata.setdefault("ndclab", {})["edition"] = "instructor"
     return out
 
 
-def student_edition(nb):
-    """Return a copy of ``nb`` in which every solution cell becomes a prompt stub.
+def _question_label(cells: list, i: int) -> str | None:
+    for j in range(i - 1, -1, -1):
+        c = cells[j]
+        if c.cell_type == "markdown" and not is_solution(c):
+            labels = _QUESTION.findall(c.source)
+            return labels[-1] if labels else None
+    return None
 
-    Everything that is not a solution is kept as it is. Code stubs have no output and no
-    execution count, so a student runs them fresh.
+
+def _prompt(cell, label: str | None):
+    what = f"question {label}" if label else "the question above"
+    if cell.cell_type == "code":
+        src = f"# Your code for {what}.\n" + _check_lines(cell.source)
+        stub = nbformat.v4.new_code_cell(src)
+    else:
+        stub = nbformat.v4.new_markdown_cell(
+            f"**Your answer to {what}.** *Write it here (double-click to edit); give the "
+            "numbers you measured on your unit and the reasoning.*")
+    stub.metadata["tags"] = [t for t in _tags(cell) if t != SOLUTION_TAG] + ["student-prompt"]
+    return stub
+
+
+def student_edition(nb: NotebookNode, *, unit: int | None = None,
+                    lab: int | None = None, book: bool = False) -> NotebookNode:
+    r"""Return the student edition of ``nb`` for `unit` (the argument is not modified).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        An instructor notebook from ``labs/``.
+    unit : int or None
+        The student's unit, written into the notebook's ``UNIT = ...`` line.
+    lab : int, optional
+        Lab number for the equation numbers ``(lab.n)`` (default 0).
+    book : bool
+        The flavour for the student *site*: MyST kept (the book renders it) and the stored
+        outputs of the procedure kept (the site is built from them), but not those of the
+        exercises, the solutions or the dropped cells.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The worksheet.
+
+    Raises
+    ------
+    EditionError
+        If `nb` is already an edition, or `unit` is not an int or None.
 
     Examples
     --------
@@ -81,31 +171,44 @@ def student_edition(nb):
     >>> cell.metadata["tags"] = ["solution"]
     >>> nb.cells.append(cell)
     >>> student_edition(nb).cells[0].source
-    '# Your solution here.\\n'
+    '# Your code for the question above.\n'
     """
-    out = copy.deepcopy(nb)
+    if unit is not None and (isinstance(unit, bool) or not isinstance(unit, int)):
+        raise EditionError(f"unit={unit!r} must be an int or None")
+    if _edition_of(nb) is not None:
+        raise EditionError(f"this notebook is already a {_edition_of(nb)} edition; "
+                           "make editions from the instructor notebooks in labs/")
+    src = copy.deepcopy(nb)
+    numbers = equation_numbers([c.source for c in src.cells if c.cell_type == "markdown"],
+                               0 if lab is None else lab)
     cells = []
-    for cell in out.cells:
-        if not is_solution(cell):
-            cells.append(cell)
+    unit_written = False
+    for i, cell in enumerate(src.cells):
+        if DROPPED_TAGS & set(_tags(cell)):
             continue
-        tags = [t for t in _tags(cell) if t != SOLUTION_TAG] + ["student-prompt"]
-        if cell.cell_type == "code":
-            stub = nbformat.v4.new_code_cell(_STUDENT_CODE + _check_lines(cell.source))
-        else:
-            stub = nbformat.v4.new_markdown_cell(_STUDENT_MARKDOWN)
-        stub.metadata["tags"] = tags
-        cells.append(stub)
-    out.cells = cells
-    return out
+        if is_solution(cell):
+            cell = _prompt(cell, _question_label(src.cells, i))
+        elif is_exercise(cell):
+            cell.source = student_source(cell.source)
+        if cell.cell_type == "markdown" and not book:
+            cell.source = to_jupyter_markdown(cell.source, numbers)
+        elif cell.cell_type == "code":
+            if not book or is_exercise(cell) or "student-prompt" in _tags(cell):
+                cell.outputs = []
+                cell.execution_count = None
+                cell.metadata.pop("execution", None)
+            if not unit_written and _UNIT_LINE.search(cell.source):
+                cell.source = _UNIT_LINE.sub(f"UNIT = {unit!r}  # your unit", cell.source,
+                                             count=1)
+                unit_written = True
+        cells.append(cell)
+    src.cells = cells
+    src.metadata.setdefault("ndclab", {}).update(edition="student", unit=unit)
+    return src
 
 
 def _check_lines(source: str) -> str:
-    """The answer-check calls a solution cell announces with ``# check: <call>`` lines.
-
-    They are kept in the student stub as comments, ready to run once the student has
-    computed the names they use, e.g. ``# print(ndl.check.pd_gains(kp, kd, ...))``.
-    """
+    """Return the answer-check calls a solution cell announces with ``# check: <call>`` lines."""
     calls = [ln.strip()[len(_CHECK_MARK):].strip() for ln in source.splitlines()
              if ln.strip().startswith(_CHECK_MARK)]
     if not calls:
@@ -114,32 +217,74 @@ def _check_lines(source: str) -> str:
             + "".join(f"# {c}\n" for c in calls))
 
 
-def solution_texts(nb, *, min_chars: int = 25, shared: set[str] | None = None) -> list[str]:
+def solution_texts(nb: NotebookNode, *, min_chars: int = 25,
+                   shared: set[str] | None = None) -> list[str]:
     """Distinctive lines of the solution cells, for leak checks of a student edition.
 
     Lines that also occur in a cell that is not a solution (a shared plotting call, say), or
     in ``shared`` (such lines of the other labs), are not distinctive and are left out.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        An instructor notebook.
+    min_chars : int
+        Shortest line considered distinctive.
+    shared : set of str, optional
+        Lines to ignore (e.g. lines the other labs show outside their solutions).
+
+    Returns
+    -------
+    list of str
+        The distinctive solution lines (stripped).
     """
-    shared = set(shared or ()) | {ln.strip() for cell in nb.cells if not is_solution(cell)
+    shared = set(shared or ()) | {ln.strip() for cell in nb.cells
+                                  if not is_solution(cell) and not is_exercise(cell)
                                   for ln in cell.source.splitlines()}
     lines = []
     for cell in nb.cells:
         if is_solution(cell):
-            lines += [ln.strip() for ln in cell.source.splitlines()
-                      if len(ln.strip()) >= min_chars and ln.strip() not in shared
-                      and not ln.strip().startswith(_CHECK_MARK)]
+            body = cell.source
+        elif is_exercise(cell):
+            body = "\n".join(_between_markers(cell.source))
+        else:
+            continue
+        lines += [ln.strip() for ln in body.splitlines()
+                  if len(ln.strip()) >= min_chars and ln.strip() not in shared
+                  and not ln.strip().startswith(_CHECK_MARK)]
     return lines
+
+
+def _between_markers(source: str) -> list[str]:
+    from ndclab.course.exercises import BEGIN, END
+
+    lines = source.splitlines()
+    if BEGIN in lines and END in lines:
+        return lines[lines.index(BEGIN) + 1:lines.index(END)]
+    return []
 
 
 _EQ_LABEL = re.compile(r"(\$\$\s*\(|\{eq\}`|\{ref\}`)(eq-)(?!\d\d-)([\w-]+)")
 
 
-def namespace_equations(nb, prefix: str):
+def namespace_equations(nb: NotebookNode, prefix: str) -> NotebookNode:
     """Return a copy of ``nb`` whose equation labels ``eq-x`` become ``eq-<prefix>-x``.
 
     Labels must be unique across the whole book; labs are written independently, so two labs
     may both define ``eq-khw``. Definitions ``$$ ... $$ (eq-x)`` and references
     ``{eq}`eq-x``` are rewritten together.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        A notebook.
+    prefix : str
+        The lab's two-digit number.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The copy.
 
     Examples
     --------
@@ -159,22 +304,80 @@ def namespace_equations(nb, prefix: str):
     return out
 
 
-def write_edition(src_dir: str | Path, out_dir: str | Path, edition: str) -> list[Path]:
+def _check_folders(src: Path, out: Path, force: bool) -> None:
+    s, o = Path(os.path.realpath(src)), Path(os.path.realpath(out))
+    if o == s or s in o.parents or o in s.parents:
+        raise EditionError(f"output folder {str(out)!r} is, contains or lies inside the input "
+                           f"folder {str(src)!r}; choose a separate folder")
+    if o.exists() and not o.is_dir():
+        raise EditionError(f"output {str(out)!r} exists and is not a folder")
+    if o.is_dir() and any(o.glob("*.ipynb")) and not force:
+        raise EditionError(f"output folder {str(out)!r} already holds notebooks; pass "
+                           "--force (force=True) to overwrite them")
+
+
+def _read(path: Path):
+    try:
+        return nbformat.read(path, as_version=4)
+    except Exception as exc:  # noqa: BLE001 - any unreadable notebook is reported by name
+        raise EditionError(f"{path} is not a readable notebook: {type(exc).__name__}: "
+                           f"{exc}"[:400]) from None
+
+
+def write_edition(src_dir: str | Path, out_dir: str | Path, edition: str, *,
+                  unit: int | None = None, force: bool = False,
+                  keep_existing: bool = False, book: bool = False) -> list[Path]:
     """Write the ``edition`` ("instructor" or "student") of every lab in ``src_dir``.
 
-    Returns the written paths. ``out_dir`` is created if it is missing.
+    Parameters
+    ----------
+    src_dir : str or pathlib.Path
+        Folder of the instructor notebooks (``labs/``).
+    out_dir : str or pathlib.Path
+        Output folder, created if missing. It may not be, contain or lie inside `src_dir`.
+    edition : str
+        ``"instructor"`` or ``"student"``.
+    unit : int or None
+        The student's unit (student edition only).
+    force : bool
+        Overwrite notebooks already in `out_dir`.
+    keep_existing : bool
+        Leave notebooks already in `out_dir` as they are and write only the missing ones
+        (what ``make lab`` does, so that a student's work is never overwritten).
+    book : bool
+        Write the book flavour (for ``make book``): MyST kept, equation labels namespaced,
+        the procedure's stored outputs kept (see :func:`student_edition`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The written paths (not the kept ones).
+
+    Raises
+    ------
+    EditionError
+        On a bad folder, an unreadable notebook (named), or existing output without `force`.
     """
-    makers = {"instructor": instructor_edition, "student": student_edition}
-    if edition not in makers:
-        raise ValueError(f"{edition=} must be one of {sorted(makers)}")
+    if edition not in ("instructor", "student"):
+        raise ValueError(f"{edition=} must be one of ['instructor', 'student']")
     src_dir, out_dir = Path(src_dir), Path(out_dir)
     if not src_dir.is_dir():
-        raise ValueError(f"{str(src_dir)=} is not a folder")
+        raise EditionError(f"{str(src_dir)=} is not a folder")
+    _check_folders(src_dir, out_dir, force or keep_existing)
+    sources = sorted(src_dir.glob("[0-9][0-9]_*.ipynb"))
+    books = [(p, _read(p)) for p in sources]  # read all first: no half-written output
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
-    for src in sorted(src_dir.glob("[0-9][0-9]_*.ipynb")):
-        nb = nbformat.read(src, as_version=4)
+    for src, nb in books:
         dst = out_dir / src.name
-        nbformat.write(namespace_equations(makers[edition](nb), src.name[:2]), dst)
+        if keep_existing and dst.exists():
+            continue
+        if edition == "student":
+            new = student_edition(nb, unit=unit, lab=int(src.name[:2]), book=book)
+            if book:
+                new = namespace_equations(new, src.name[:2])
+        else:
+            new = namespace_equations(instructor_edition(nb), src.name[:2])
+        nbformat.write(new, dst)
         written.append(dst)
     return written

@@ -17,11 +17,26 @@ APPROXIMATE_RTOL = 0.10
 
 
 def classify(source_value: float | None, ndclab_value: float) -> tuple[float | None, str]:
-    """Relative difference and status of one comparison, by the course's rules.
+    """Return the relative difference and status of one comparison, by the course's rules.
 
     ``reproduced`` within 2 %, ``approximate`` within 10 %, otherwise ``differs-explained``
     (the caller must give the reason); ``not-determinable`` when the source value is
     illegible (``None``).
+
+    Parameters
+    ----------
+    source_value : float or None
+        The source's number; None where it is illegible.
+    ndclab_value : float
+        The value ndclab computes, finite.
+
+    Returns
+    -------
+    rel_diff : float or None
+        ``(ndclab - source) / |source|`` (``|ndclab|`` when the source value is 0); None when
+        the source value is None.
+    status : str
+        One of :data:`STATUSES`.
 
     Examples
     --------
@@ -76,7 +91,14 @@ class Comparison:
     note: str = ""
 
     def line(self) -> str:
-        """A one-line, fixed-precision summary for printing in a lab."""
+        """Return a one-line, fixed-precision summary for printing in a lab.
+
+        Returns
+        -------
+        str
+            Quantity, ndclab value and unit, source value (``illegible`` or ``(claim)`` when
+            there is none), relative difference in % when known, and the status.
+        """
         if self.source_value is not None:
             src = f"{self.source_value:.4g}"
         else:
@@ -109,7 +131,33 @@ class ReproTable:
 
     def add(self, section: str, quantity: str, unit: str, source_value: float | None,
             ndclab_value: float, note: str = "") -> Comparison:
-        """Add one comparison; a difference beyond 10 % must come with a ``note``."""
+        """Add one comparison; a difference beyond 10 % must come with a ``note``.
+
+        Parameters
+        ----------
+        section : str
+            Where the source states the quantity (e.g. ``"§6.1i"``).
+        quantity : str
+            What the quantity is.
+        unit : str
+            Its unit (``""`` if dimensionless).
+        source_value : float or None
+            The source's number; None where it is illegible.
+        ndclab_value : float
+            The value ndclab computes.
+        note : str
+            The reason for a difference, or a remark.
+
+        Returns
+        -------
+        Comparison
+            The row added, classified by :func:`classify`.
+
+        Raises
+        ------
+        ValueError
+            If the difference is beyond 10 % and `note` is blank.
+        """
         rel, status = classify(source_value, float(ndclab_value))
         if status == "differs-explained" and not note.strip():
             raise ValueError(
@@ -125,6 +173,25 @@ class ReproTable:
         """Add a qualitative claim of the source, checked on the model.
 
         ``holds`` says whether the model confirms the claim; ``note`` states the claim.
+
+        Parameters
+        ----------
+        section : str
+            Where the source makes the claim.
+        quantity : str
+            What the claim is about.
+        ndclab_value : float
+            The model's number that supports or refutes the claim.
+        holds : bool
+            Whether the model confirms the claim (status ``reproduced``, else
+            ``differs-explained``).
+        note : str
+            The claim, in words; must not be blank.
+
+        Returns
+        -------
+        Comparison
+            The row added (no unit, source value or relative difference).
         """
         if not note.strip():
             raise ValueError(f"{note=} must state the claim")
@@ -134,11 +201,28 @@ class ReproTable:
         return row
 
     def text(self) -> str:
-        """All rows, one line each."""
+        """Return all rows, one line each.
+
+        Returns
+        -------
+        str
+            The :meth:`Comparison.line` of every row, joined by newlines.
+        """
         return "\n".join(r.line() for r in self.rows)
 
     def write(self, directory: str | Path | None = None) -> Path:
-        """Write the table as CSV (columns :data:`COLUMNS`) and return its path."""
+        """Write the table as CSV (columns :data:`COLUMNS`) and return its path.
+
+        Parameters
+        ----------
+        directory : str or pathlib.Path or None
+            Output folder (created if missing); None is :func:`reproduction_dir`.
+
+        Returns
+        -------
+        pathlib.Path
+            ``<directory>/<lab>.csv``.
+        """
         out_dir = Path(directory) if directory is not None else reproduction_dir()
         out_dir.mkdir(parents=True, exist_ok=True)
         path = out_dir / f"{self.lab}.csv"
@@ -156,7 +240,14 @@ def _fmt(x: float | None) -> str:
 
 
 def reproduction_dir() -> Path:
-    """``data/reproduction`` of the source checkout (or of the working directory)."""
+    """Return ``data/reproduction`` of the source checkout (or of the working directory).
+
+    Returns
+    -------
+    pathlib.Path
+        ``<checkout>/data/reproduction`` when the package runs from a source checkout (a
+        ``pyproject.toml`` and a ``data`` folder next to it), else ``./data/reproduction``.
+    """
     root = Path(__file__).resolve().parents[1]
     if (root / "pyproject.toml").is_file() and (root / "data").is_dir():
         return root / "data" / "reproduction"

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import functools
 import time
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -13,16 +15,46 @@ from ndclab.rig import Rig
 from ndclab.rig.controllers import PID
 from ndclab.rig.trajectory import step
 
+if TYPE_CHECKING:
+    import ipywidgets
+    from matplotlib.axes import Axes
+
+    from ndclab.nonlinear.ndcsim import Result
+    from ndclab.rig.run import Run
+
 __all__ = ["notch_figure", "notch_panel", "pd_figure", "pd_panel", "pd_step_and_sweep",
            "plr_figure", "plr_panel", "plr_spectra"]
 
 
 def pd_step_and_sweep(kp: float, kd: float, *, rig: Rig | None = None,
-                      amplitude: float = 500.0):
+                      amplitude: float = 500.0,
+                      ) -> tuple[Run, np.ndarray, np.ndarray, tuple[float, float]]:
     """Simulate a rigid-body PD step on the rig and the ideal closed-loop magnitude.
 
     Returns ``(run, f_hz, mag_db, (wn_hz, zeta))``; the frequency response is that of the
     continuous loop ``kp khw / (J s^2 + kd khw s + kp khw)``.
+
+    Parameters
+    ----------
+    kp : float
+        Proportional gain, positive.
+    kd : float
+        Derivative gain, non-negative.
+    rig : Rig or None
+        The rigid-body rig to run on; None is ``Rig(config=1)``, the manual's apparatus.
+    amplitude : float
+        Step height (counts).
+
+    Returns
+    -------
+    run : ndclab.rig.run.Run
+        The step run (one 1.5 s dwell).
+    f_hz : numpy.ndarray
+        200 frequencies (Hz), log-spaced from 0.1 Hz to about 20 Hz.
+    mag_db : numpy.ndarray
+        Closed-loop magnitude (dB) at `f_hz`.
+    (wn_hz, zeta) : tuple of float
+        Natural frequency (Hz) and damping ratio of the closed loop.
     """
     if kp <= 0 or kd < 0:
         raise ValueError(f"{kp=} must be positive and {kd=} non-negative")
@@ -51,8 +83,24 @@ def _draw(axes, run, encoder: int, title: str, f, mag_db, spec) -> None:
         ax.grid(True, alpha=0.3)
 
 
-def pd_figure(kp: float = 0.10, kd: float = 0.016, *, rig: Rig | None = None, axes=None):
-    """Step response on the rig and closed-loop magnitude for PD gains (§6.2i)."""
+def pd_figure(kp: float = 0.10, kd: float = 0.016, *, rig: Rig | None = None,
+              axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
+    """Step response on the rig and closed-loop magnitude for PD gains (§6.2i).
+
+    Parameters
+    ----------
+    kp, kd : float
+        PD gains (see :func:`pd_step_and_sweep`).
+    rig : Rig or None
+        The rigid-body rig; None is ``Rig(config=1)``.
+    axes : sequence of two matplotlib.axes.Axes, or None
+        Where to draw (left, right); None draws on a new 8 x 3 inch figure.
+
+    Returns
+    -------
+    sequence of matplotlib.axes.Axes
+        The two Axes drawn on (``axes``, or the new figure's array of Axes).
+    """
     if axes is None:
         _, axes = plt.subplots(1, 2, figsize=(8, 3), dpi=80)
     run, f, mag, (wn_hz, zeta) = pd_step_and_sweep(kp, kd, rig=rig)
@@ -81,8 +129,16 @@ def _panel(figure_fn, sliders: dict):
     return w.VBox([w.HBox(list(controls.children[:-1])), status, out])
 
 
-def pd_panel():
-    """An ipywidgets panel: PD gains against the rig's step response and the sweep."""
+def pd_panel() -> ipywidgets.VBox:
+    """Build an ipywidgets panel: PD gains against the rig's step response and the sweep.
+
+    Sliders for ``kp`` and ``kd`` (log scale) redraw :func:`pd_figure`.
+
+    Returns
+    -------
+    ipywidgets.VBox
+        The sliders, a label with the last re-simulation time, and the figure output.
+    """
     import ipywidgets as w
 
     return _panel(pd_figure, {
@@ -93,8 +149,26 @@ def pd_panel():
     })
 
 
-def notch_figure(Kv: float = 0.01, notch_hz: float = 10.0, kp: float = 0.06, *, axes=None):
-    """Rate feedback + notch design (§6.5i): step on the rig and the open-loop magnitude."""
+def notch_figure(Kv: float = 0.01, notch_hz: float = 10.0, kp: float = 0.06, *,
+                 axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
+    """Rate feedback + notch design (§6.5i): step on the rig and the open-loop magnitude.
+
+    Parameters
+    ----------
+    Kv : float
+        Collocated rate-feedback gain (s/count).
+    notch_hz : float
+        Natural frequency (Hz) of the first notch pole pair; the second stays at 40 Hz.
+    kp : float
+        Proportional gain of the noncollocated loop.
+    axes : sequence of two matplotlib.axes.Axes, or None
+        Where to draw (left, right); None draws on a new 8 x 3 inch figure.
+
+    Returns
+    -------
+    sequence of matplotlib.axes.Axes
+        The two Axes drawn on (``axes``, or the new figure's array of Axes).
+    """
     import control
 
     if axes is None:
@@ -109,8 +183,16 @@ def notch_figure(Kv: float = 0.01, notch_hz: float = 10.0, kp: float = 0.06, *, 
     return axes
 
 
-def notch_panel():
-    """An ipywidgets panel: rate-feedback gain, notch frequency and kp against the response."""
+def notch_panel() -> ipywidgets.VBox:
+    """Build an ipywidgets panel: rate-feedback gain, notch frequency and kp vs the response.
+
+    Sliders for ``Kv``, ``notch_hz`` and ``kp`` redraw :func:`notch_figure`.
+
+    Returns
+    -------
+    ipywidgets.VBox
+        The sliders, a label with the last re-simulation time, and the figure output.
+    """
     import ipywidgets as w
 
     return _panel(notch_figure, {
@@ -125,30 +207,50 @@ def notch_panel():
 @functools.lru_cache(maxsize=1)
 def _plr_designs():
     """Surrogate PLR / PLRQC of Lab 14 (deterministic; built once, thresholds swapped later)."""
-    from ndclab.nonlinear import architectures as ndcm
-    from ndclab.obrien2019 import paper, voicecoil
+    from ndclab.nonlinear import ndcdesign
+    from ndclab.obrien2019 import identification, paper, voicecoil
 
     P = voicecoil.surrogate_plant()
     mech = voicecoil.Mechanism()
     C = paper.nyquist_stable_controller(P)
     CAS = paper.surrogate_cas(P)
-    u3 = ndcm.design_u3ndc(P, C, CAS)
-    dm = voicecoil.fit_diminishing_models(mech, rng=np.random.default_rng(14),
-                                          rms_v=(0.04, 0.02, 0.01, 0.005), duration_s=2.0)
+    u3 = ndcdesign.design_u3ndc(P, C, CAS)
+    dm = identification.fit_diminishing_models(mech, rng=np.random.default_rng(14),
+                                               rms_v=(0.04, 0.02, 0.01, 0.005),
+                                               duration_s=2.0)
     lims = (0.014, 0.012, 0.005, 0.003)
-    plr = ndcm.design_plr(P, C, dm.models, lims, u3=u3)
-    q = ndcm.design_plrqc(P, C, dm.models[:3], lims, quiescent=CAS, u3=u3)
+    plr = ndcdesign.design_plr(P, C, dm.models, lims, u3=u3)
+    q = ndcdesign.design_plrqc(P, C, dm.models[:3], lims, quiescent=CAS, u3=u3)
     return P, mech, plr, q
 
 
 def plr_spectra(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14: float = 0.003,
-                *, level: int = 1, duration_s: float = 1.0, seed: int = 14) -> dict:
-    """The re-simulation behind :func:`plr_figure` (no drawing).
+                *, level: int = 1, duration_s: float = 1.0,
+                seed: int = 14) -> dict[str, tuple[Result, np.ndarray, np.ndarray]]:
+    """Run the re-simulation behind :func:`plr_figure` (no drawing).
 
     The PLRQC of Lab 14 (surrogate models) with limits ``u11 > u12 > u13 > u14`` and the PLR
     with the paper's limits see the same disturbance (``level``, ``seed``) for ``duration_s``
     on the nonlinear mechanism. Returns ``{name: (result, f_hz, feedback_db)}`` with the
     measured feedback of :func:`ndclab.nonlinear.ndcsim.spectral_feedback_db`.
+
+    Parameters
+    ----------
+    u11, u12, u13, u14 : float
+        Saturation limits (V) of the four PLRQC U1 paths, normally ``u11 > u12 > u13 > u14``.
+    level : int
+        Disturbance level 0-4 of §6.1 (:func:`ndclab.obrien2019.voicecoil.disturbance_levels`).
+    duration_s : float
+        Simulated time (s) of each run.
+    seed : int
+        Seed of the common disturbance record.
+
+    Returns
+    -------
+    dict
+        ``{"PLR (paper limits)": ..., "PLRQC": ...}``, each ``(result, f_hz, feedback_db)``:
+        the :class:`ndclab.nonlinear.ndcsim.Result`, the frequencies (Hz) and the measured
+        feedback (dB).
     """
     from ndclab.nonlinear import ndcsim
     from ndclab.nonlinear.architectures import PLRQC, U1Path
@@ -165,12 +267,31 @@ def plr_spectra(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14:
 
 
 def plr_figure(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14: float = 0.003,
-               *, level: int = 1, duration_s: float = 1.0, seed: int = 14, axes=None):
+               *, level: int = 1, duration_s: float = 1.0, seed: int = 14,
+               axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
     """PLRQC thresholds (eq. 13) against the sensor spectrum at a disturbance level (§6.8).
 
     The runs of :func:`plr_spectra`. Left: sensor PSDs; right: the measured feedback, with the
     PLRQC's mean over 1-10 Hz and its worst regeneration over 50-100 Hz in the title. Returns
     the two Axes.
+
+    Parameters
+    ----------
+    u11, u12, u13, u14 : float
+        Saturation limits (V) of the four PLRQC U1 paths, normally ``u11 > u12 > u13 > u14``.
+    level : int
+        Disturbance level 0-4 of §6.1 (:func:`ndclab.obrien2019.voicecoil.disturbance_levels`).
+    duration_s : float
+        Simulated time (s) of each run.
+    seed : int
+        Seed of the common disturbance record.
+    axes : sequence of two matplotlib.axes.Axes, or None
+        Where to draw (left, right); None draws on a new 8 x 3 inch figure.
+
+    Returns
+    -------
+    sequence of matplotlib.axes.Axes
+        The two Axes drawn on (``axes``, or the new figure's array of Axes).
     """
     out = plr_spectra(u11, u12, u13, u14, level=level, duration_s=duration_s, seed=seed)
     if axes is None:
@@ -193,8 +314,16 @@ def plr_figure(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14: 
     return axes
 
 
-def plr_panel():
-    """An ipywidgets panel: the four PLRQC thresholds against the Level 1 spectra."""
+def plr_panel() -> ipywidgets.VBox:
+    """Build an ipywidgets panel: the four PLRQC thresholds against the Level 1 spectra.
+
+    Sliders for ``u11`` ... ``u14`` redraw :func:`plr_figure`.
+
+    Returns
+    -------
+    ipywidgets.VBox
+        The sliders, a label with the last re-simulation time, and the figure output.
+    """
     import ipywidgets as w
 
     def slider(v, lo, hi, name):

@@ -2,41 +2,52 @@
 
 from __future__ import annotations
 
-from ndclab.linear import analysis, design, frf, ident, sampling  # noqa: F401
+from ndclab.linear import (  # noqa: F401
+    analysis,
+    design,
+    disturbance,
+    freedecay,
+    frf,
+    ident,
+    measure,
+    sampling,
+    statefb,
+)
 from ndclab.linear.analysis import (
     InertiaSensitivity,
     LoopComparison,
     Margins,
-    SineFit,
-    StaticStiffness,
     closed_loop_poles,
     closed_loop_response,
     compare_loops,
-    disturbance_closed_loop,
     inertia_sensitivity,
     loop_margins,
     root_locus_data,
-    sine_fit,
     state_feedback_closed_loop,
     state_feedback_open_loop,
-    static_stiffness,
-    sustained_oscillation,
 )
 from ndclab.linear.design import (
     ControlLaw,
     DisturbanceTFs,
-    LqrFamily,
     NotchDesign,
     PDGains,
-    PolePlacementDesign,
     disturbance_tfs,
     lead_lag,
-    lqr_family,
     pd_gains,
     pd_natural_frequency,
-    pole_placement,
     rate_feedback_notch,
-    sylvester_matrix,
+)
+from ndclab.linear.disturbance import (
+    StaticStiffness,
+    disturbance_closed_loop,
+    static_stiffness,
+)
+from ndclab.linear.freedecay import (
+    FreeResponse,
+    ModalEstimate,
+    free_response,
+    log_decrement,
+    modal_free_decay,
 )
 from ndclab.linear.frf import (
     FrfEstimate,
@@ -48,19 +59,15 @@ from ndclab.linear.frf import (
 )
 from ndclab.linear.ident import (
     DiskParams,
-    FreeResponse,
     KhwEstimate,
-    ModalEstimate,
     SpinDown,
     TwoDiskParams,
-    free_response,
     jck_from_free_oscillation,
     khw_from_acceleration,
-    log_decrement,
-    modal_free_decay,
     spin_down,
     two_disk_params,
 )
+from ndclab.linear.measure import SineFit, sine_fit, sustained_oscillation
 from ndclab.linear.sampling import (
     control_torque_quantization_step,
     sampled_loop_radius,
@@ -68,13 +75,24 @@ from ndclab.linear.sampling import (
     sampling_phase_lag_deg,
     ts_max,
 )
+from ndclab.linear.statefb import (
+    LqrFamily,
+    PolePlacementDesign,
+    lqr_family,
+    pole_placement,
+    sylvester_matrix,
+)
 
 __all__ = [
     "analysis",
     "design",
+    "disturbance",
+    "freedecay",
     "frf",
     "ident",
+    "measure",
     "sampling",
+    "statefb",
     "Margins",
     "loop_margins",
     "LoopComparison",

@@ -1,8 +1,9 @@
-"""Controller design for the ECP Model 205 labs: PD/PID, notch, pole placement, LQR (§6.2i-6.7i)."""
+"""Classical controller design for the ECP Model 205 labs: PD/PID, lead-lag, notch (§6.2i-6.5i)."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import control
@@ -10,7 +11,8 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from ndclab.rig.controllers import PID, CompiledController, StateFeedback
+from ndclab.linear._common import check_params, positive, tf
+from ndclab.rig.controllers import PID, CompiledController
 from ndclab.rig.ecp205 import KHW_MANUAL, PlantParams, plant_matrices, plant_tf_modal
 
 __all__ = [
@@ -23,26 +25,7 @@ __all__ = [
     "disturbance_tfs",
     "NotchDesign",
     "rate_feedback_notch",
-    "sylvester_matrix",
-    "PolePlacementDesign",
-    "pole_placement",
-    "LqrFamily",
-    "lqr_family",
 ]
-
-
-def _pos(value: float, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise TypeError(f"{name}={value!r} must be a real number")
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name}={value!r} must be positive and finite")
-    return float(value)
-
-
-def _check_params(params: object) -> PlantParams:
-    if not isinstance(params, PlantParams):
-        raise TypeError(f"params={params!r} must be a PlantParams")
-    return params
 
 
 @dataclass(frozen=True)
@@ -79,7 +62,21 @@ class PDGains:
         return self.kd * self.khw
 
     def to_controller(self, derivative: str = "forward", encoder: int = 1) -> PID:
-        """The ECP PID controller with these gains (``ki = 0``)."""
+        """Return the ECP PID controller with these gains (``ki = 0``).
+
+        Parameters
+        ----------
+        derivative : str
+            ``"forward"`` (derivative of the error) or ``"return"`` (derivative of the
+            measured position only), passed to `PID`.
+        encoder : int
+            Feedback encoder (1, 2 or 3).
+
+        Returns
+        -------
+        PID
+            The rig controller with ``kp``, ``kd`` of this design and ``ki = 0``.
+        """
         return PID(kp=self.kp, kd=self.kd, derivative=derivative, encoder=encoder)
 
 
@@ -108,6 +105,11 @@ def pd_gains(
     wn : float, optional
         Natural frequency in rad/s.
 
+    Returns
+    -------
+    PDGains
+        The gains with the requested ``wn`` (rad/s), ``zeta``, ``J`` and ``khw``.
+
     Examples
     --------
     >>> g = pd_gains(2.0, zeta=1.0, J=0.0109)  # §6.2i Step 11: kp = 0.10, kd = 0.016
@@ -116,10 +118,10 @@ def pd_gains(
     """
     if (wn_hz is None) == (wn is None):
         raise ValueError(f"give exactly one of {wn_hz=} and {wn=}")
-    w = _pos(wn, "wn") if wn is not None else 2 * np.pi * _pos(wn_hz, "wn_hz")
+    w = positive(wn, "wn") if wn is not None else 2 * np.pi * positive(wn_hz, "wn_hz")
     if J is None:
         raise ValueError("J=None: the inertia must be given")
-    J, khw = _pos(J, "J"), _pos(khw, "khw")
+    J, khw = positive(J, "J"), positive(khw, "khw")
     if not (math.isfinite(zeta) and zeta >= 0):
         raise ValueError(f"{zeta=} must be non-negative and finite")
     kp = w**2 * J / khw
@@ -129,7 +131,25 @@ def pd_gains(
 
 def pd_natural_frequency(kp: float, kd: float, J: float,
                          khw: float = KHW_MANUAL) -> tuple[float, float]:
-    """Inverse of `pd_gains`: ``(wn [rad/s], zeta)`` of ``J s^2 + khw (kd s + kp)``.
+    """Invert `pd_gains`: ``(wn [rad/s], zeta)`` of ``J s^2 + khw (kd s + kp)``.
+
+    Parameters
+    ----------
+    kp : float
+        Proportional gain (1/count), > 0.
+    kd : float
+        Derivative gain (s/count), >= 0.
+    J : float
+        Inertia (kg·m²), > 0.
+    khw : float
+        Hardware gain, > 0.
+
+    Returns
+    -------
+    wn : float
+        Closed-loop natural frequency (rad/s).
+    zeta : float
+        Closed-loop damping ratio.
 
     Examples
     --------
@@ -137,15 +157,11 @@ def pd_natural_frequency(kp: float, kd: float, J: float,
     >>> round(wn / (2 * np.pi), 2), round(z, 2)
     (2.01, 1.01)
     """
-    kp, J, khw = _pos(kp, "kp"), _pos(J, "J"), _pos(khw, "khw")
+    kp, J, khw = positive(kp, "kp"), positive(J, "J"), positive(khw, "khw")
     if not (math.isfinite(kd) and kd >= 0):
         raise ValueError(f"{kd=} must be non-negative and finite")
     wn = math.sqrt(kp * khw / J)
     return wn, kd * khw / (2 * J * wn)
-
-
-def _tf(num: object, den: object = (1.0,)) -> control.TransferFunction:
-    return control.tf(np.atleast_1d(np.asarray(num, float)), np.atleast_1d(np.asarray(den, float)))
 
 
 def _coeffs(sys: control.TransferFunction) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -173,25 +189,52 @@ class ControlLaw:
     y: tuple
 
     @classmethod
-    def from_tfs(cls, Cr: object, Cy: list) -> ControlLaw:
-        """Build from python-control transfer functions (or numbers)."""
+    def from_tfs(cls, Cr: control.TransferFunction | float,
+                 Cy: Sequence[control.TransferFunction | float]) -> ControlLaw:
+        """Build from python-control transfer functions (or numbers).
+
+        Parameters
+        ----------
+        Cr : control.TransferFunction or float
+            Reference channel ``Cr(s)``; a number is a static gain.
+        Cy : sequence of control.TransferFunction or float
+            Feedback channels ``Cy_1(s), Cy_2(s), ...``, one per disk.
+
+        Returns
+        -------
+        ControlLaw
+            The law with the coefficients of each channel (leading zeros trimmed).
+        """
         def co(c: object) -> tuple:
-            return _coeffs(c if isinstance(c, control.TransferFunction) else _tf([float(c)]))
+            return _coeffs(c if isinstance(c, control.TransferFunction) else tf([float(c)]))
         return cls(r=co(Cr), y=tuple(co(c) for c in Cy))
 
     @property
     def Cr(self) -> control.TransferFunction:
         """Reference channel."""
-        return _tf(*self.r)
+        return tf(*self.r)
 
     @property
     def Cy(self) -> list[control.TransferFunction]:
         """Feedback channels, one per disk."""
-        return [_tf(*c) for c in self.y]
+        return [tf(*c) for c in self.y]
 
     def compile(self, Ts: float, n_disks: int = 3) -> CompiledController:
-        """Discrete realization for the rig at sampling period `Ts` (s)."""
-        Ts = _pos(Ts, "Ts")
+        """Return the discrete realization for the rig at sampling period `Ts` (s).
+
+        Parameters
+        ----------
+        Ts : float
+            Sampling period (s), > 0.
+        n_disks : int
+            Number of feedback channels the rig expects; must equal ``len(y)``.
+
+        Returns
+        -------
+        CompiledController
+            State-space law on the input vector ``[r, theta1, theta2, theta3]`` (counts).
+        """
+        Ts = positive(Ts, "Ts")
         if len(self.y) != n_disks:
             raise ValueError(f"the law has {len(self.y)} feedback channels but {n_disks=}")
         blocks = [(0, 1.0, self.r)] + [(j + 1, -1.0, c) for j, c in enumerate(self.y)]
@@ -210,7 +253,7 @@ class ControlLaw:
             rem = np.trim_zeros(rem, "f")
             D[idx] += sign * d0
             if rem.size and np.any(rem != 0):
-                sd = control.c2d(control.ss(_tf(rem, den)), Ts, method="tustin")
+                sd = control.c2d(control.ss(tf(rem, den)), Ts, method="tustin")
                 A_l.append(sd.A)
                 B_l.append(sd.B @ _unit(1, idx))
                 C_l.append(sign * sd.C.ravel())
@@ -230,7 +273,23 @@ def _unit(rows: int, idx: int) -> np.ndarray:
 
 
 def lead_lag(gain: float, zero_hz: float, pole_hz: float) -> control.TransferFunction:
-    """Lead (zero below pole) or lag filter ``gain (s/wz + 1)/(s/wp + 1)``, unit DC gain x gain.
+    """Build a lead (zero below pole) or lag filter ``gain (s/wz + 1)/(s/wp + 1)``.
+
+    Its DC gain is `gain` and its high-frequency gain ``gain wp / wz``.
+
+    Parameters
+    ----------
+    gain : float
+        DC gain (finite, any sign).
+    zero_hz : float
+        Zero frequency ``wz / (2 pi)`` (Hz), > 0.
+    pole_hz : float
+        Pole frequency ``wp / (2 pi)`` (Hz), > 0.
+
+    Returns
+    -------
+    control.TransferFunction
+        The first-order filter.
 
     Examples
     --------
@@ -238,10 +297,10 @@ def lead_lag(gain: float, zero_hz: float, pole_hz: float) -> control.TransferFun
     >>> round(float(abs(F(0j))), 6), round(float(abs(F(1e6j))), 3)
     (1.0, 10.0)
     """
-    wz, wp = 2 * np.pi * _pos(zero_hz, "zero_hz"), 2 * np.pi * _pos(pole_hz, "pole_hz")
+    wz, wp = 2 * np.pi * positive(zero_hz, "zero_hz"), 2 * np.pi * positive(pole_hz, "pole_hz")
     if not math.isfinite(gain):
         raise ValueError(f"{gain=} must be finite")
-    return _tf([gain / wz, gain], [1 / wp, 1.0])
+    return tf([gain / wz, gain], [1 / wp, 1.0])
 
 
 @dataclass(frozen=True)
@@ -266,6 +325,18 @@ def disturbance_tfs(params: PlantParams, C: control.TransferFunction) -> Disturb
     Friction is neglected as in §6.3i. `C` maps counts to control effort, e.g. PD
     ``kd s + kp``, PID ``(kd s^2 + kp s + ki)/s`` or PD times a `lead_lag`.
 
+    Parameters
+    ----------
+    params : PlantParams
+        Plant parameters; only ``J1`` and ``khw`` are used.
+    C : control.TransferFunction
+        SISO controller from counts to control effort.
+
+    Returns
+    -------
+    DisturbanceTFs
+        The loop gain and the disturbance-to-position TF, both reduced by `control.minreal`.
+
     Examples
     --------
     >>> from ndclab.rig.ecp205 import manual_plant
@@ -273,10 +344,10 @@ def disturbance_tfs(params: PlantParams, C: control.TransferFunction) -> Disturb
     >>> round(float(abs(d.closed_loop(0j))), 3)  # 1/(kp khw) rad per N·m
     0.575
     """
-    params = _check_params(params)
+    params = check_params(params)
     if not isinstance(C, control.TransferFunction) or C.ninputs != 1 or C.noutputs != 1:
         raise TypeError(f"C={C!r} must be a SISO control.TransferFunction")
-    body = _tf([1.0], [params.J1, 0.0, 0.0])
+    body = tf([1.0], [params.J1, 0.0, 0.0])
     L = control.minreal(params.khw * C * body, verbose=False)
     T = control.minreal(body / (1 + params.khw * C * body), verbose=False)
     return DisturbanceTFs(open_loop=L, closed_loop=T)
@@ -334,17 +405,31 @@ class NotchDesign:
     @property
     def notch(self) -> control.TransferFunction:
         """``Nn(s)/Dn(s)``."""
-        return _tf(self.Nn, self.Dn)
+        return tf(self.Nn, self.Dn)
 
     def open_loop(self) -> control.TransferFunction:
-        """Outer loop broken at theta2 with rate feedback closed: Eq. 6.5-1i's loop."""
+        """Return the outer loop broken at theta2 with rate feedback closed (Eq. 6.5-1i).
+
+        Returns
+        -------
+        control.TransferFunction
+            ``(kd s + kp) Nn N2 / (Dn D*)``.
+        """
         num = np.polymul(np.polymul([self.kd, self.kp], self.Nn), self.N2)
-        return _tf(num, np.polymul(self.Dn, self.D_star))
+        return tf(num, np.polymul(self.Dn, self.D_star))
 
     def law(self) -> ControlLaw:
-        """``u = kp N/D r - Kv s theta1 - (kd s + kp) N/D theta2`` (return-path derivative)."""
-        return ControlLaw.from_tfs(self.kp * self.notch, [_tf([self.Kv, 0.0]),
-                                                         _tf([self.kd, self.kp]) * self.notch])
+        """Return the rig law ``u = kp N/D r - Kv s theta1 - (kd s + kp) N/D theta2``.
+
+        The derivative acts on the return path only.
+
+        Returns
+        -------
+        ControlLaw
+            Two feedback channels (theta1, theta2).
+        """
+        return ControlLaw.from_tfs(self.kp * self.notch, [tf([self.Kv, 0.0]),
+                                                         tf([self.kd, self.kp]) * self.notch])
 
 
 def rate_feedback_notch(
@@ -380,6 +465,7 @@ def rate_feedback_notch(
     Returns
     -------
     NotchDesign
+        Gains, notch polynomials and the plant polynomials they were designed on.
 
     Examples
     --------
@@ -391,10 +477,10 @@ def rate_feedback_notch(
     >>> np.round(m.lightly_damped[0], 2)  # §6.5i answer A: Nn ~ (s + 2.91)^2 + 13.3^2
     np.complex128(-2.91+13.32j)
     """
-    params = _check_params(params)
+    params = check_params(params)
     if params.n_disks != 2:
         raise ValueError(f"config={params.config} must be 2 (the A.2i scheme is for Plant #2)")
-    Kv = _pos(Kv, "Kv")
+    Kv = positive(Kv, "Kv")
     fs = np.atleast_1d(np.asarray(notch_hz, float))
     if fs.ndim != 1 or fs.size == 0 or not np.all(np.isfinite(fs) & (fs > 0)):
         raise ValueError(f"{notch_hz=} must be positive frequencies (Hz)")
@@ -419,233 +505,3 @@ def rate_feedback_notch(
     Nn = Ntemp * Dn[-1] / Ntemp[-1]
     return NotchDesign(Kv=Kv, kp=float(kp), kd=float(kd), D_star=D_star, lightly_damped=light,
                        Nn=Nn, Dn=Dn, N1=N1, N2=N2, D=D)
-
-
-def sylvester_matrix(D: np.ndarray, N: np.ndarray, n_r: int) -> np.ndarray:
-    """Sylvester matrix of ``R D + S N`` for ``deg R = deg S = n_r`` (A.3i's toeplitz form).
-
-    Columns multiply ``[R coefficients; S coefficients]`` (descending powers).
-
-    Examples
-    --------
-    >>> sylvester_matrix([1.0, 0.1, 133.0], [133.0], 1).tolist()
-    [[1.0, 0.0, 0.0, 0.0], [0.1, 1.0, 0.0, 0.0], [133.0, 0.1, 133.0, 0.0], [0.0, 133.0, 0.0, 133.0]]
-    """
-    D, N = np.asarray(D, float), np.asarray(N, float)
-    nd = D.size - 1
-    rows = nd + n_r + 1
-    Np = np.concatenate([np.zeros(D.size - N.size), N])
-    M = np.zeros((rows, 2 * (n_r + 1)))
-    for i in range(n_r + 1):
-        M[i : i + D.size, i] = D
-        M[i : i + Np.size, n_r + 1 + i] = Np
-    return M
-
-
-@dataclass(frozen=True)
-class PolePlacementDesign:
-    """Successive loop closure: inner PD at theta1, outer pole placement at theta2 (§6.6i, A.3i).
-
-    Attributes
-    ----------
-    inner : PDGains
-        Inner-loop PD gains (on J1).
-    a1 : float
-        Inner low-pass filter pole ``a1/(s + a1)`` (rad/s).
-    Nstr, Dstr : numpy.ndarray
-        Reduced plant ``theta2/theta1 = Nstr/Dstr`` (``k1/J2``, ``[1, c2/J2, k1/J2]``).
-    R, S : numpy.ndarray
-        Outer controller ``R(s) r1 = kpf r - S(s) theta2`` (descending powers, R monic).
-    desired : numpy.ndarray
-        Desired closed-loop polynomial.
-    kpf : float
-        Prefilter giving unit DC gain.
-    N1, N2, D : numpy.ndarray
-        Plant polynomials (khw included).
-    """
-
-    inner: PDGains
-    a1: float
-    Nstr: np.ndarray
-    Dstr: np.ndarray
-    R: np.ndarray
-    S: np.ndarray
-    desired: np.ndarray
-    kpf: float
-    N1: np.ndarray
-    N2: np.ndarray
-    D: np.ndarray
-
-    def _inner_tf(self) -> control.TransferFunction:
-        """``F(s)(kd s + kp)`` with ``F = a1/(s + a1)``."""
-        return _tf(self.a1 * np.array([self.inner.kd, self.inner.kp]), [1.0, self.a1])
-
-    def reduced_loop(self) -> control.TransferFunction:
-        """Design closed loop ``theta2/r = kpf Nstr / (R Dstr + S Nstr)``."""
-        return _tf(self.kpf * self.Nstr, np.polyadd(np.polymul(self.R, self.Dstr),
-                                                    np.polymul(self.S, self.Nstr)))
-
-    def reduced_open_loop(self) -> control.TransferFunction:
-        """``S Nstr / (R Dstr)`` (Eq. 6.6-4i, reduced order)."""
-        return _tf(np.polymul(self.S, self.Nstr), np.polymul(self.R, self.Dstr))
-
-    def full_open_loop(self) -> control.TransferFunction:
-        """Outer loop broken at r1 with the inner loop closed on the full plant (Eq. 6.6-4i)."""
-        Fn, Fd = (np.asarray(x[0][0]) for x in control.tfdata(self._inner_tf()))
-        inner_den = np.polyadd(np.polymul(self.D, Fd), np.polymul(Fn, self.N1))
-        return _tf(np.polymul(np.polymul(self.S, Fn), self.N2), np.polymul(self.R, inner_den))
-
-    def full_loop(self) -> control.TransferFunction:
-        """Full-order closed loop ``theta2/r`` (Eq. 6.6-2i)."""
-        Fn, Fd = (np.asarray(x[0][0]) for x in control.tfdata(self._inner_tf()))
-        inner_den = np.polyadd(np.polymul(self.D, Fd), np.polymul(Fn, self.N1))
-        den = np.polyadd(np.polymul(self.R, inner_den), np.polymul(np.polymul(self.S, Fn), self.N2))
-        return _tf(self.kpf * np.polymul(Fn, self.N2), den)
-
-    def law(self) -> ControlLaw:
-        """Rig law ``u = F PD (kpf/R r - theta1 - S/R theta2)``."""
-        P = self._inner_tf()
-        return ControlLaw.from_tfs(P * _tf([self.kpf], self.R),
-                                   [P, P * _tf(self.S, self.R)])
-
-
-def pole_placement(
-    params: PlantParams,
-    inner_wn_hz: float = 10.0,
-    inner_zeta: float = 1.0,
-    outer_wc_hz: float = 2.5,
-    pattern: str = "135/180/225",
-    a1: float = 240.0,
-) -> PolePlacementDesign:
-    """Python version of A.3i "Successive Loop / Pole Placement Designer" (Plant #2).
-
-    Parameters
-    ----------
-    params : PlantParams
-        Plant #2 parameters; the reduced plant uses the mechanical form of A.3i.
-    inner_wn_hz, inner_zeta : float
-        Inner PD (forward path, on theta1) natural frequency (Hz) and damping ratio.
-    outer_wc_hz : float
-        Radius (Hz) of the three desired outer-loop poles.
-    pattern : str
-        ``"135/180/225"`` (A.3i default) or ``"butterworth"`` (120/180/240 deg).
-    a1 : float
-        Inner-loop low-pass filter pole (rad/s; §6.6i Step 3: 240).
-
-    Returns
-    -------
-    PolePlacementDesign
-
-    Examples
-    --------
-    >>> from ndclab.rig.ecp205 import manual_plant
-    >>> d = pole_placement(manual_plant(2))
-    >>> round(d.inner.kp, 2), round(d.kpf, 2)  # §6.6i: kp = 2.5 (OCR "25"), kpf = 29.70
-    (2.45, 29.14)
-    """
-    params = _check_params(params)
-    if params.n_disks != 2:
-        raise ValueError(f"config={params.config} must be 2 (the A.3i scheme is for Plant #2)")
-    inner = pd_gains(inner_wn_hz, zeta=inner_zeta, J=params.J1, khw=params.khw)
-    wc = 2 * np.pi * _pos(outer_wc_hz, "outer_wc_hz")
-    if pattern == "135/180/225":
-        p = wc * np.array([(-1 + 1j) / np.sqrt(2), (-1 - 1j) / np.sqrt(2), -1.0])
-    elif pattern == "butterworth":
-        p = wc * np.array([(-1 + np.sqrt(3) * 1j) / 2, (-1 - np.sqrt(3) * 1j) / 2, -1.0])
-    else:
-        raise ValueError(f"pattern={pattern!r} must be '135/180/225' or 'butterworth'")
-    desired = np.real(np.poly(p))
-    Nstr = np.array([params.k1 / params.J2])
-    Dstr = np.array([1.0, params.c2 / params.J2, params.k1 / params.J2])
-    # deg R = deg S = 1 with R monic: 4 unknowns r1, r0, s1, s0 against a cubic.
-    SR = np.linalg.solve(sylvester_matrix(Dstr, Nstr, 1), desired)
-    R, S = SR[:2], SR[2:]
-    R, S = R / R[0], S / R[0]
-    kpf = float((R[-1] * Dstr[-1] + S[-1] * Nstr[-1]) / Nstr[-1])
-    (N1, N2), D = plant_tfs(params)
-    return PolePlacementDesign(inner=inner, a1=_pos(a1, "a1"), Nstr=Nstr, Dstr=Dstr, R=R, S=S,
-                               desired=desired, kpf=kpf, N1=N1, N2=N2, D=D)
-
-
-@dataclass(frozen=True)
-class LqrFamily:
-    """LQR gains for a set of control weights r (§6.7i, A.4i).
-
-    Attributes
-    ----------
-    r_values : numpy.ndarray
-        Control-effort weights, shape ``(n_r,)``.
-    gains : numpy.ndarray
-        ``K`` per weight, shape ``(n_r, n_states)``.
-    poles_hz : numpy.ndarray
-        Closed-loop poles ``eig(A - B K) / (2 pi)``, shape ``(n_r, n_states)``.
-    prefilter : numpy.ndarray
-        Sum of the position gains (A.4i step-response scaling), shape ``(n_r,)``.
-    """
-
-    r_values: np.ndarray
-    gains: np.ndarray
-    poles_hz: np.ndarray
-    prefilter: np.ndarray
-
-    def to_controller(self, i: int) -> StateFeedback:
-        """ECP state-feedback controller of the i-th weight."""
-        return StateFeedback(K=self.gains[i].tolist(), kpf=float(self.prefilter[i]))
-
-    def law(self, i: int) -> ControlLaw:
-        """``u = kpf r - sum_j (K_pos_j + K_vel_j s) theta_j`` as a `ControlLaw`."""
-        K = self.gains[i]
-        return ControlLaw.from_tfs(float(self.prefilter[i]),
-                                   [_tf([K[2 * j + 1], K[2 * j]]) for j in range(K.size // 2)])
-
-    def plot(self, ax=None):
-        """Closed-loop poles in Hz, one marker series per r (Fig. 6.7-2i)."""
-        from ndclab.rig.plots import plot_poles_hz
-
-        return plot_poles_hz([2 * np.pi * p for p in self.poles_hz], ax=ax,
-                             labels=[f"r = {r:g}" for r in self.r_values])
-
-
-def lqr_family(params: PlantParams, Q: object, r_values: object) -> LqrFamily:
-    """``control.lqr(A, B, Q, r)`` for each r on the A.1i model (A.4i).
-
-    Parameters
-    ----------
-    params : PlantParams
-        Plant parameters (states in counts and counts/s, input the control effort).
-    Q : array_like
-        State weight, symmetric positive semidefinite. §6.7i weights theta2 only:
-        ``Q = diag([0, 0, 1, 0])``.
-    r_values : array_like
-        Control weights (A.4i: 100, 10, 1, 0.1, 0.01, 0.001).
-
-    Returns
-    -------
-    LqrFamily
-
-    Examples
-    --------
-    >>> from ndclab.rig.ecp205 import manual_plant
-    >>> fam = lqr_family(manual_plant(2), np.diag([0, 0, 1.0, 0]), [1.0])
-    >>> np.round(fam.gains[0], 4).tolist()  # §6.7i: K = [0.717 0.0294 0.283 0.0847]
-    [0.7167, 0.0294, 0.2833, 0.0847]
-    """
-    params = _check_params(params)
-    A, Bu, _ = plant_matrices(params)
-    Q = np.asarray(Q, float)
-    if Q.shape != A.shape:
-        raise ValueError(f"Q has shape {Q.shape}; it must be {A.shape}")
-    if not np.allclose(Q, Q.T) or np.min(np.linalg.eigvalsh(Q)) < -1e-12:
-        raise ValueError("Q must be symmetric positive semidefinite")
-    r = np.atleast_1d(np.asarray(r_values, float))
-    if r.ndim != 1 or r.size == 0 or not np.all(np.isfinite(r) & (r > 0)):
-        raise ValueError(f"{r_values=} must be positive weights")
-    gains, poles = [], []
-    for ri in r:
-        K, _, _ = control.lqr(A, Bu.reshape(-1, 1), Q, ri)
-        K = np.asarray(K).ravel()
-        gains.append(K)
-        poles.append(np.sort_complex(np.linalg.eigvals(A - np.outer(Bu, K))) / (2 * np.pi))
-    G = np.array(gains)
-    return LqrFamily(r_values=r, gains=G, poles_hz=np.array(poles), prefilter=G[:, 0::2].sum(1))
-

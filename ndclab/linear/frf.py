@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 __all__ = [
     "FrfEstimate",
@@ -41,15 +47,26 @@ class FrfEstimate:
     n_averages: float
 
     def relative_std(self) -> np.ndarray:
-        """Normalised random error of ``|H|``: ``sqrt((1 - γ²) / (2 n_avg γ²))``.
+        """Return the normalised random error of ``|H|``: ``sqrt((1 - γ²) / (2 n_avg γ²))``.
 
         Bendat & Piersol, *Random Data*, eq. 9.90 (H1 estimator, independent averages).
+
+        Returns
+        -------
+        numpy.ndarray
+            Standard deviation of ``|H|`` relative to ``|H|``, shaped like `coherence`.
         """
         gam = np.clip(self.coherence, 1e-12, 1.0)
         return np.sqrt((1.0 - gam) / (2.0 * self.n_averages * gam))
 
     def to_frd(self) -> control.FrequencyResponseData:
-        """Return a python-control ``FrequencyResponseData`` (ω in rad/s), DC bin dropped."""
+        """Return a python-control ``FrequencyResponseData`` (ω in rad/s), DC bin dropped.
+
+        Returns
+        -------
+        control.FrequencyResponseData
+            SISO, or ``n_outputs`` outputs by one input when `H` is 2-D.
+        """
         keep = self.freq_hz > 0
         omega = 2 * np.pi * self.freq_hz[keep]
         resp = self.H[..., keep]
@@ -57,8 +74,19 @@ class FrfEstimate:
             resp = resp[:, np.newaxis, :]
         return control.FrequencyResponseData(resp, omega)
 
-    def plot(self, axes=None):
-        """Draw magnitude (dB) and coherence versus frequency on two Axes; return them."""
+    def plot(self, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
+        """Draw magnitude (dB) and coherence versus frequency on two Axes; return them.
+
+        Parameters
+        ----------
+        axes : sequence of matplotlib.axes.Axes, optional
+            ``(magnitude_ax, coherence_ax)``; None creates a figure with two stacked Axes.
+
+        Returns
+        -------
+        sequence of matplotlib.axes.Axes
+            The two Axes drawn on (`axes` itself when given).
+        """
         if axes is None:
             import matplotlib.pyplot as plt
 
@@ -77,7 +105,7 @@ class FrfEstimate:
         return axes
 
 
-def _check_records(u, y) -> tuple[np.ndarray, np.ndarray]:
+def _check_records(u: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     u = np.asarray(u, dtype=float)
     y = np.asarray(y, dtype=float)
     if u.ndim != 1:
@@ -92,9 +120,11 @@ def _check_records(u, y) -> tuple[np.ndarray, np.ndarray]:
     return u, y
 
 
-def estimate_frf(u, y, fs: float, *, nperseg: int | None = None, window="hann",
-                 detrend="constant", noverlap: int | None = None) -> FrfEstimate:
-    """H1 frequency-response estimate ``Pyu/Puu`` with coherence (Welch averaging).
+def estimate_frf(u: ArrayLike, y: ArrayLike, fs: float, *, nperseg: int | None = None,
+                 window: str | tuple | ArrayLike = "hann",
+                 detrend: str | Callable[[np.ndarray], np.ndarray] | Literal[False] = "constant",
+                 noverlap: int | None = None) -> FrfEstimate:
+    """Estimate the H1 frequency response ``Pyu/Puu`` with coherence (Welch averaging).
 
     Parameters
     ----------
@@ -106,12 +136,17 @@ def estimate_frf(u, y, fs: float, *, nperseg: int | None = None, window="hann",
         Sample rate in Hz.
     nperseg : int, optional
         Segment length. Default ``n // 8`` (15 half-overlapping Hann segments).
-    window, detrend, noverlap
-        Passed to ``scipy.signal.csd``/``welch``/``coherence``.
+    window : str, tuple or array_like
+        Segment window, passed to ``scipy.signal.csd``/``welch``/``coherence``.
+    detrend : str, callable or False
+        Per-segment detrending, passed likewise.
+    noverlap : int, optional
+        Samples shared by adjacent segments, passed likewise. Default ``nperseg // 2``.
 
     Returns
     -------
     FrfEstimate
+        One-sided H1 estimate on the Welch frequency grid (0 to ``fs/2``), with coherence.
 
     Examples
     --------
@@ -145,14 +180,17 @@ def estimate_frf(u, y, fs: float, *, nperseg: int | None = None, window="hann",
 
 
 def _smooth(x: np.ndarray, n: int) -> np.ndarray:
-    """Moving average of n adjacent bins along the last axis (complex-safe)."""
+    """Return the moving average of n adjacent bins along the last axis (complex-safe)."""
     ker = np.ones(n) / n
     return np.apply_along_axis(np.convolve, -1, x, ker, mode="same")
 
 
-def sweep_frf(t, u, y, f0: float, f1: float, *, smooth_bins: int = 1,
-              differentiate: bool = False) -> FrfEstimate:
-    """Frequency response from one sine-sweep record: ratio of whole-record spectra in [f0, f1].
+def sweep_frf(t: ArrayLike, u: ArrayLike, y: ArrayLike, f0: float, f1: float, *,
+              smooth_bins: int = 1, differentiate: bool = False) -> FrfEstimate:
+    """Estimate the frequency response of one sine-sweep record in ``[f0, f1]``.
+
+    It is the ratio of whole-record spectra.
+
 
     A slow sweep excites each frequency once, so Welch segments shorter than the record see
     only part of the band, and the ringing of a lightly damped mode (decay time 1/(ζωn), several
@@ -186,6 +224,7 @@ def sweep_frf(t, u, y, f0: float, f1: float, *, smooth_bins: int = 1,
     Returns
     -------
     FrfEstimate
+        Response on the FFT bins inside ``[f0, f1]``; ``n_averages`` is `smooth_bins`.
 
     Examples
     --------
@@ -231,11 +270,24 @@ def sweep_frf(t, u, y, f0: float, f1: float, *, smooth_bins: int = 1,
 
 
 def antiresonance_hz(frf: FrfEstimate, f_lo: float, f_hi: float) -> float:
-    """Frequency (Hz) of the minimum of ``|H|`` in ``[f_lo, f_hi]``.
+    """Locate the frequency (Hz) of the minimum of ``|H|`` in ``[f_lo, f_hi]``.
 
     The grid minimum is refined by a parabola in ``f²`` through ``|H|²`` at the three nearest
     bins: for a lightly damped zero pair ``|ωz² - ω² + 2jζωz ω|²`` is exactly quadratic in
     ``ω²``, so the refinement is exact up to the variation of the other factors.
+
+    Parameters
+    ----------
+    frf : FrfEstimate
+        SISO frequency response (1-D `H`).
+    f_lo, f_hi : float
+        Search band (Hz); it must contain at least 3 frequency points.
+
+    Returns
+    -------
+    float
+        Antiresonance frequency (Hz): the refined minimum, or the grid minimum when the
+        parabola does not apply (minimum at a band edge, or not convex).
 
     Examples
     --------
@@ -349,8 +401,9 @@ def _check_fit_args(freq_hz, H, n_poles, n_zeros, weights, n_iter, n_integrators
     return f, H, wt
 
 
-def fit_tf(freq_hz, H, n_poles: int, n_zeros: int, *, weights=None, n_iter: int = 30,
-           n_integrators: int = 0, tol: float = 1e-12) -> TfFit:
+def fit_tf(freq_hz: ArrayLike, H: ArrayLike, n_poles: int, n_zeros: int, *,
+           weights: ArrayLike | None = None, n_iter: int = 30, n_integrators: int = 0,
+           tol: float = 1e-12) -> TfFit:
     """Fit ``H(s) ≈ N(s) / (s^m D(s))`` by Sanathanan–Koerner iteration.
 
     The frequency axis is normalised by its largest value (``s̃ = jω/ω_max``), the
@@ -378,10 +431,13 @@ def fit_tf(freq_hz, H, n_poles: int, n_zeros: int, *, weights=None, n_iter: int 
         ``tol``, relative).
     n_integrators : int
         Known poles at the origin (e.g. 2 for a rigid body ``1/(J s²)``).
+    tol : float
+        Relative (and absolute) change of the normalised poles below which the iteration stops.
 
     Returns
     -------
     TfFit
+        The model, its poles and zeros (rad/s) and the fit errors.
 
     Examples
     --------

@@ -10,8 +10,9 @@ import math
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ndclab.rig.controllers import CompiledController
+from ndclab.rig.controllers import CompiledController, Controller
 from ndclab.rig.ecp205 import KAKTKP, KC, KS, PlantParams
 from ndclab.rig.zoh import loop_radius, zoh_plant
 
@@ -24,9 +25,24 @@ __all__ = [
 ]
 
 
-def sampling_phase_lag_deg(f_hz: object, Ts: float, compute_delay: bool = False) -> np.ndarray:
-    """Phase lag (deg) of sampling at frequency `f_hz`: ZOH ``w Ts / 2``, plus ``w Ts`` for a
-    one-sample computation delay when `compute_delay`.
+def sampling_phase_lag_deg(f_hz: ArrayLike, Ts: float, compute_delay: bool = False) -> np.ndarray:
+    """Return the phase lag (deg) of sampling at frequency `f_hz`.
+
+    The ZOH lags ``w Ts / 2``; a one-sample computation delay (`compute_delay`) adds ``w Ts``.
+
+    Parameters
+    ----------
+    f_hz : array_like
+        Frequencies (Hz), >= 0, any shape.
+    Ts : float
+        Sampling period (s), > 0.
+    compute_delay : bool
+        Add one sample of computation delay to the ZOH's half sample.
+
+    Returns
+    -------
+    numpy.ndarray
+        Phase lag in degrees, same shape as `f_hz` (0-d for a scalar).
 
     Examples
     --------
@@ -43,7 +59,21 @@ def sampling_phase_lag_deg(f_hz: object, Ts: float, compute_delay: bool = False)
 
 
 def ts_max(pm_deg: float, wc_rad_s: float) -> float:
-    """Sampling period (s) whose pure-delay lag ``w Ts`` uses up the phase margin (Eq. 6.8-1i).
+    """Return the sampling period (s) whose delay lag ``w Ts`` uses up the phase margin.
+
+    Eq. 6.8-1i: ``Ts_max = PM / wc`` with PM in radians.
+
+    Parameters
+    ----------
+    pm_deg : float
+        Phase margin of the continuous loop (deg), > 0.
+    wc_rad_s : float
+        Gain-crossover frequency (rad/s), > 0.
+
+    Returns
+    -------
+    float
+        Sampling period (s) at which the lag ``wc Ts`` equals the phase margin.
 
     Examples
     --------
@@ -58,10 +88,24 @@ def ts_max(pm_deg: float, wc_rad_s: float) -> float:
 
 
 def control_torque_quantization_step(kd: float, Ts: float, counts: int = 1) -> float:
-    """Torque step (N·m) from `counts` encoder counts through the derivative ``kd/Ts`` (§6.8i).
+    """Return the torque step (N·m) of `counts` encoder counts through ``kd/Ts`` (§6.8i).
 
     ``kd/Ts`` effort per count, times ``ks`` DAC counts per effort unit, times ``kc kaktkp``
     N·m per DAC count.
+
+    Parameters
+    ----------
+    kd : float
+        Derivative gain (s/count), >= 0.
+    Ts : float
+        Sampling period (s), > 0.
+    counts : int
+        Encoder step (counts) seen by the backward difference.
+
+    Returns
+    -------
+    float
+        Motor torque step (N·m) for one sampling period.
 
     Examples
     --------
@@ -75,13 +119,31 @@ def control_torque_quantization_step(kd: float, Ts: float, counts: int = 1) -> f
     return float(counts) * kd / Ts * KS * KC * KAKTKP
 
 
-def sampled_loop_radius(params: PlantParams, controller: object, Ts: float,
+def sampled_loop_radius(params: PlantParams, controller: Controller, Ts: float,
                         delay: bool = False, amp_lag_s: float = 0.0) -> float:
-    """Spectral radius of the sampled loop: ZOH plant at `Ts` with a rig controller (§6.8i).
+    """Return the spectral radius of the ZOH plant at `Ts` closed by a rig controller (§6.8i).
 
     `controller` is anything with ``compile(Ts, n_disks)`` (PID, GeneralForm, StateFeedback,
     `ControlLaw`); `delay` adds one sample of computation delay; `amp_lag_s` puts the rig's
     first-order amplifier lag between the DAC and the torque. Stable when < 1.
+
+    Parameters
+    ----------
+    params : PlantParams
+        Plant parameters.
+    controller : Controller
+        Rig controller, compiled at `Ts` for ``params.n_disks`` encoders.
+    Ts : float
+        Sampling period (s), > 0.
+    delay : bool
+        Add one sample of computation delay.
+    amp_lag_s : float
+        Amplifier time constant (s), >= 0; 0 means no lag.
+
+    Returns
+    -------
+    float
+        Largest eigenvalue magnitude of the closed-loop transition matrix.
 
     Examples
     --------
@@ -94,14 +156,31 @@ def sampled_loop_radius(params: PlantParams, controller: object, Ts: float,
     return loop_radius(params, _compiled(params, controller, Ts, amp_lag_s), Ts, delay, amp_lag_s)
 
 
-def sampled_open_loop(params: PlantParams, controller: object, Ts: float,
+def sampled_open_loop(params: PlantParams, controller: Controller, Ts: float,
                       amp_lag_s: float = 0.0) -> control.StateSpace:
-    """Discrete loop gain ``L(z) = -C_y(z) P(z)`` of a rig controller, broken at the DAC.
+    """Return the discrete loop gain ``L(z) = -C_y(z) P(z)`` of a rig controller.
 
     ``P`` is the ZOH plant at `Ts` (with a first-order amplifier lag `amp_lag_s` like
     `ndclab.rig.apparatus.Imperfections`), ``C_y`` the compiled controller from the encoders to the
     effort (for `StateFeedback`, rates are backward differences). ``1 + L(z)`` is the sampled
     loop's characteristic function, so its margins include the sampling and lag losses.
+    The loop is broken at the DAC.
+
+    Parameters
+    ----------
+    params : PlantParams
+        Plant parameters.
+    controller : Controller
+        Rig controller, compiled at `Ts` for ``params.n_disks`` encoders.
+    Ts : float
+        Sampling period (s), > 0.
+    amp_lag_s : float
+        Amplifier time constant (s), >= 0; 0 means no lag.
+
+    Returns
+    -------
+    control.StateSpace
+        SISO discrete system (sampling time `Ts`) from the effort back to the effort.
 
     Examples
     --------
@@ -129,7 +208,7 @@ def sampled_open_loop(params: PlantParams, controller: object, Ts: float,
     return control.series(P, Cy)
 
 
-def _compiled(params: PlantParams, controller: object, Ts: float,
+def _compiled(params: PlantParams, controller: Controller, Ts: float,
               amp_lag_s: float) -> CompiledController:
     """Validate the common arguments; the controller compiled at `Ts`, unobservable states cut."""
     if not isinstance(params, PlantParams):

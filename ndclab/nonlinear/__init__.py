@@ -7,21 +7,24 @@ from ndclab.nonlinear import (  # noqa: F401
     architectures,
     charloci,
     descfcn,
+    limitcycle,
+    loopfactors,
     loopshape,
     lti,
     mechanism_kernel,
+    ndcdesign,
+    ndcref,
     ndcsim,
+    popov,
     stabplots,
 )
 from ndclab.nonlinear.absstab import (
     CircleCriterionResult,
     FiniteDomainResult,
-    PopovResult,
     SisoCircleResult,
     circle_criterion,
     circle_criterion_mimo,
     finite_domain,
-    popov_criterion,
     sector_from_saturation,
 )
 from ndclab.nonlinear.architectures import (
@@ -34,11 +37,6 @@ from ndclab.nonlinear.architectures import (
     LinearLoop,
     Sector,
     U1Path,
-    design_gdndc,
-    design_gindc,
-    design_plr,
-    design_plrqc,
-    design_u3ndc,
 )
 from ndclab.nonlinear.charloci import (
     NyquistCount,
@@ -61,38 +59,47 @@ from ndclab.nonlinear.descfcn import (
     relay_hysteresis_df,
     saturation_df,
 )
+from ndclab.nonlinear.limitcycle import LimitCycle, detect_limit_cycle
+from ndclab.nonlinear.loopfactors import (
+    cascade,
+    complex_poles,
+    complex_zeros,
+    lead,
+    real_pole,
+    real_zero,
+    zpk_hz,
+)
 from ndclab.nonlinear.loopshape import (
     GainMargins,
     LoopReport,
     NyquistStableReport,
-    cascade,
-    complex_poles,
-    complex_zeros,
     crossover_hz,
     feedback_db,
     functional_bandwidth_hz,
     gain_margins,
     is_nyquist_stable,
-    lead,
     loop_report,
     min_feedback_db,
     plot_nichols,
-    real_pole,
-    real_zero,
     worst_positive_feedback_db,
-    zpk_hz,
 )
+from ndclab.nonlinear.ndcdesign import (
+    design_gdndc,
+    design_gindc,
+    design_plr,
+    design_plrqc,
+    design_u3ndc,
+)
+from ndclab.nonlinear.ndcref import reference_nlsys, reference_simulation
 from ndclab.nonlinear.ndcsim import (
     Bank,
-    LimitCycle,
     Result,
-    detect_limit_cycle,
     discretize_bank,
-    reference_simulation,
     simulate,
     simulate_batch,
     spectral_feedback_db,
 )
+from ndclab.nonlinear.popov import PopovResult, popov_criterion
 from ndclab.nonlinear.stabplots import (
     plot_characteristic_loci,
     plot_circle,
@@ -105,10 +112,15 @@ __all__ = [
     "architectures",
     "charloci",
     "descfcn",
+    "limitcycle",
+    "loopfactors",
     "loopshape",
     "lti",
     "mechanism_kernel",
+    "ndcdesign",
+    "ndcref",
     "ndcsim",
+    "popov",
     "stabplots",
     "CircleCriterionResult",
     "FiniteDomainResult",
@@ -174,6 +186,7 @@ __all__ = [
     "Result",
     "detect_limit_cycle",
     "discretize_bank",
+    "reference_nlsys",
     "reference_simulation",
     "simulate",
     "simulate_batch",

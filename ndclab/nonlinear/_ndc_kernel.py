@@ -21,7 +21,9 @@ def _sat(u, lim):
 
 @njit(cache=True, inline="always")
 def solve_u(v, bp, hb, slope):
-    """Unique root u of h(u) = v, h increasing piecewise linear with kinks ``bp`` (sorted).
+    """Return the unique root u of h(u) = v, h increasing piecewise linear with kinks ``bp``.
+
+    The kinks ``bp`` are sorted.
 
     ``hb`` = h(bp) and ``slope`` (beyond every kink) are precomputed per run; a bisection over
     the breakpoints finds the affine segment, then linear interpolation is exact (O(log m)).
@@ -87,8 +89,9 @@ def _ndc_step(y, A, band, banded, cols, B, Cv, D, blk, x, lims, kg, bp, hb, slop
 
 @njit(cache=True, inline="always")
 def _record(k, y, u, bout, blowup, y_out, u_out, b_out):
-    """Store sample k of y, u and the NDC outputs; False (nothing stored) once |u| or |y|
-    reaches ``blowup``.
+    """Store sample k of y, u and the NDC outputs.
+
+    Returns False (nothing stored) once |u| or |y| reaches ``blowup``.
     """
     if not (abs(u) < blowup and abs(y) < blowup):
         return False
@@ -102,7 +105,7 @@ def _record(k, y, u, bout, blowup, y_out, u_out, b_out):
 @njit(cache=True)
 def run_linear(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope, Ap, Bp, Cp,
                xp0, d, blowup, y_out, u_out, b_out):
-    """Closed loop with a discrete linear plant x+ = Ap x + Bp a, y = Cp x.
+    """Run the closed loop with a discrete linear plant x+ = Ap x + Bp a, y = Cp x.
 
     Driver input a = k0 sat(u, B3) + d.  Returns the index of divergence or -1.
     """
@@ -138,7 +141,9 @@ def run_linear(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope
 @njit(cache=False)
 def run_mech(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope, p, xm0, d, blowup,
              y_out, u_out, b_out):
-    """Closed loop with the nonlinear voice-coil mechanism of ``ndclab.nonlinear.mechanism_kernel``.
+    """Run the closed loop with the nonlinear mechanism of ``nonlinear.mechanism_kernel``.
+
+    The mechanism is e.g. the surrogate voice coil.
 
     Driver input a = k0 B3(u) + d, clipped again by the mechanism (voice-coil limit).
     Returns the index of divergence or -1.

@@ -1,15 +1,18 @@
-"""Absolute stability: multivariable and SISO circle criteria, Popov, describing functions."""
+"""Absolute stability: multivariable and SISO circle criteria and finite stability domains."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import minimize_scalar
 
 from ndclab.nonlinear.charloci import (
     as_statespace,
+    check_omega,
     classify_poles,
     contour_response,
     count_encirclements,
@@ -20,15 +23,16 @@ from ndclab.nonlinear.charloci import (
     track_loci,
 )
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
 __all__ = [
     "CircleCriterionResult",
     "FiniteDomainResult",
-    "PopovResult",
     "SisoCircleResult",
     "circle_criterion",
     "circle_criterion_mimo",
     "finite_domain",
-    "popov_criterion",
     "sector_from_saturation",
 ]
 
@@ -101,14 +105,36 @@ class CircleCriterionResult:
     Kmax: np.ndarray
     reasons: tuple[str, ...]
 
-    def plot(self, ax=None):
-        """Plot the characteristic loci of Kmin G (see `stabplots.plot_characteristic_loci`)."""
+    def plot(self, ax: Axes | None = None) -> Axes:
+        """Plot the characteristic loci of Kmin G (see `stabplots.plot_characteristic_loci`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None draws on the current axes (``plt.gca()``).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
         from ndclab.nonlinear.stabplots import plot_characteristic_loci
 
         return plot_characteristic_loci(self, ax=ax)
 
-    def plot_min_eig(self, ax=None):
-        """Plot lambda_min(Z + Z^H) versus frequency (see `stabplots.plot_min_eigenvalue`)."""
+    def plot_min_eig(self, ax: Axes | None = None) -> Axes:
+        """Plot lambda_min(Z + Z^H) versus frequency (see `stabplots.plot_min_eigenvalue`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None draws on the current axes (``plt.gca()``).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
         from ndclab.nonlinear.stabplots import plot_min_eigenvalue
 
         return plot_min_eigenvalue(self, ax=ax)
@@ -134,16 +160,6 @@ def _sector_matrices(Kmin, Kmax, m: int) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"Kmax - Kmin must be positive definite (Kmin not <= Kmax): "
                          f"eigenvalues {eig.tolist()}")
     return Kmin, Kmax
-
-
-def _check_omega(omega) -> np.ndarray | None:
-    if omega is None:
-        return None
-    w = np.asarray(omega, dtype=float)
-    if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w < 0) \
-            or np.any(np.diff(w) <= 0):
-        raise ValueError(f"omega must be 1-D, finite, >= 0 and increasing, got {omega!r}")
-    return w
 
 
 def _closed_loop(S: ct.StateSpace, Kmin: np.ndarray) -> ct.StateSpace:
@@ -240,8 +256,9 @@ def _reasons(m_stable, z_hurwitz, n_loci, n_rhp, dist, lam_min, w_min, z_inf) ->
     return out
 
 
-def circle_criterion_mimo(G, Kmin, Kmax, *, n_unstable: int | None = None,
-                          omega: np.ndarray | None = None) -> CircleCriterionResult:
+def circle_criterion_mimo(G: ct.StateSpace | ct.TransferFunction | ct.FrequencyResponseData,
+                          Kmin: ArrayLike, Kmax: ArrayLike, *, n_unstable: int | None = None,
+                          omega: ArrayLike | None = None) -> CircleCriterionResult:
     r"""Multivariable circle criterion for the loop y = G u, u = -psi(y), psi in [Kmin, Kmax].
 
     Sufficient conditions for absolute stability (Khalil, *Nonlinear Systems*, Thm 7.1; paper §5):
@@ -268,15 +285,19 @@ def circle_criterion_mimo(G, Kmin, Kmax, *, n_unstable: int | None = None,
         Square continuous-time system (FRD: treated as strictly proper beyond its data; the
         data must cover the loci densely from low to high frequency).
     Kmin, Kmax : array_like
-        Sector matrices, shape (m, m).
-    n_unstable : int, optional
-        Number of right-half-plane poles of G; required for FRD data, checked otherwise.
-    omega : array_like, optional
-        Frequency grid in rad/s (default: log grid set by the poles of G and of M).
+        Sector matrices, shape (m, m), with Kmax - Kmin symmetric positive definite.
+    n_unstable : int or None
+        Number of right-half-plane poles of G; required for FRD data, checked otherwise
+        (None: counted from a minimal realization of G).
+    omega : array_like or None
+        Frequency grid in rad/s, 1-D, >= 0 and increasing (None: log grid set by the poles
+        of G and of M; ignored for FRD data, whose own frequencies are used).
 
     Returns
     -------
     CircleCriterionResult
+        The three conditions, the loci, lambda_min(Z + Z^H) over frequency and the reasons
+        of any failure.
 
     Examples
     --------
@@ -293,7 +314,7 @@ def circle_criterion_mimo(G, Kmin, Kmax, *, n_unstable: int | None = None,
     if G.ninputs != G.noutputs:
         raise ValueError(f"G must be square, got {G.noutputs} outputs x {G.ninputs} inputs")
     Kmin, Kmax = _sector_matrices(Kmin, Kmax, G.ninputs)
-    omega = _check_omega(omega)
+    omega = check_omega(omega)
     if n_unstable is not None and (int(n_unstable) != n_unstable or n_unstable < 0):
         raise ValueError(f"{n_unstable=} must be a non-negative integer")
     if isinstance(G, ct.FrequencyResponseData):
@@ -358,15 +379,27 @@ class SisoCircleResult:
     margin: float
     mimo: CircleCriterionResult
 
-    def plot(self, ax=None):
-        """Nyquist curve and the disc D(k1, k2) (see `stabplots.plot_circle`)."""
+    def plot(self, ax: Axes | None = None) -> Axes:
+        """Plot the Nyquist curve and the disc D(k1, k2) (see `stabplots.plot_circle`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None draws on the current axes (``plt.gca()``).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
         from ndclab.nonlinear.stabplots import plot_circle
 
         return plot_circle(self, ax=ax)
 
 
-def circle_criterion(G, k1: float, k2: float, *, n_unstable: int | None = None,
-                     omega: np.ndarray | None = None) -> SisoCircleResult:
+def circle_criterion(G: ct.StateSpace | ct.TransferFunction, k1: float, k2: float, *,
+                     n_unstable: int | None = None,
+                     omega: ArrayLike | None = None) -> SisoCircleResult:
     """SISO circle criterion (Khalil Thm 7.2) for u = -psi(y), k1 y^2 <= y psi(y) <= k2 y^2.
 
     - 0 < k1 < k2: G(jw) stays outside the disc D(k1, k2) and encircles it P times
@@ -374,6 +407,24 @@ def circle_criterion(G, k1: float, k2: float, *, n_unstable: int | None = None,
     - 0 = k1 < k2: G Hurwitz and Re G(jw) > -1/k2 for all w;
     - k1 < 0 < k2: G Hurwitz and G(jw) stays inside D(k1, k2);
     - k1 < k2 <= 0: the same tests on -G with the sector [-k2, -k1].
+
+    Parameters
+    ----------
+    G : control.StateSpace or control.TransferFunction
+        SISO continuous-time linear part.
+    k1, k2 : float
+        Sector bounds, finite, k1 < k2.
+    n_unstable : int or None
+        Number of right-half-plane poles of G, checked against a minimal realization
+        (None: counted from it).
+    omega : array_like or None
+        Frequency grid in rad/s, 1-D, >= 0 and increasing (None: log grid set by the poles).
+
+    Returns
+    -------
+    SisoCircleResult
+        The disc (or half plane), the Nyquist curve, the clearance `margin` and the
+        multivariable cross-check.
 
     Examples
     --------
@@ -394,7 +445,7 @@ def circle_criterion(G, k1: float, k2: float, *, n_unstable: int | None = None,
     a, b = (-k2, -k1) if sign < 0 else (k1, k2)
     S = minimal_realization(G)
     A_, B_, C_, D_ = S.A, S.B, sign * S.C, sign * S.D
-    s, loci = contour_response(ct.ss(A_, B_, C_, D_), _check_omega(omega))
+    s, loci = contour_response(ct.ss(A_, B_, C_, D_), check_omega(omega))
     g = loci[0]
     P = mimo.n_unstable
     hurwitz = P == 0 and bool(np.all(s.real == 0))  # no indentation: no j-axis poles
@@ -430,108 +481,6 @@ def circle_criterion(G, k1: float, k2: float, *, n_unstable: int | None = None,
                             n_encirclements=n_enc, margin=margin, mimo=mimo)
 
 
-# ----------------------------------------------------------------------------- Popov
-@dataclass(frozen=True)
-class PopovResult:
-    """Outcome of the Popov criterion for a time-invariant psi in the sector [0, k].
-
-    Attributes
-    ----------
-    passed : bool
-        Some q >= 0 satisfies 1/k + Re[(1 + j w q) G(jw)] > 0 for all w on the grid.
-    k : float
-        Upper sector bound.
-    omega : ndarray
-        Frequencies (rad/s).
-    x, y : ndarray
-        Popov plot: x = Re G(jw), y = w Im G(jw); the condition reads x - q y > -1/k.
-    q_min, q_max : float
-        Feasible q form the open interval (q_min, q_max) (q_max may be inf; empty when
-        q_min >= q_max).
-    q : float
-        The feasible q with the largest clearance (nan when infeasible).
-    k_max : float
-        Largest Popov sector bound: sup over q >= 0 of the admissible k (inf if unbounded).
-    q_k_max : float
-        The q attaining `k_max`.
-    """
-
-    passed: bool
-    k: float
-    omega: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    q_min: float
-    q_max: float
-    q: float
-    k_max: float
-    q_k_max: float
-
-    def plot(self, ax=None):
-        """Popov plot with the Popov line (see `stabplots.plot_popov`)."""
-        from ndclab.nonlinear.stabplots import plot_popov
-
-        return plot_popov(self, ax=ax)
-
-
-def _popov_line_max(x: np.ndarray, y: np.ndarray, q_hi: float) -> tuple[float, float]:
-    """Maximize the concave f(q) = min_w (x - q y) over 0 <= q <= q_hi; return (q, f)."""
-    qs = np.concatenate([[0.0], np.logspace(np.log10(q_hi) - 12, np.log10(q_hi), 241)])
-    f = np.array([np.min(x - q * y) for q in qs])
-    i = int(np.argmax(f))
-    lo, hi = qs[max(i - 1, 0)], qs[min(i + 1, qs.size - 1)]
-    if hi > lo:
-        r = minimize_scalar(lambda q: -np.min(x - q * y), bounds=(lo, hi), method="bounded",
-                            options={"xatol": 1e-10 * hi})
-        if -r.fun > f[i]:
-            return float(r.x), float(-r.fun)
-    return float(qs[i]), float(f[i])
-
-
-def popov_criterion(G, k: float, *, omega: np.ndarray | None = None) -> PopovResult:
-    """Popov criterion (Khalil Thm 7.3) for y = G u, u = -psi(y), psi in [0, k], time invariant.
-
-    G must be SISO, strictly proper and Hurwitz (integrators are not handled). The condition
-    1/k + Re G(jw) - q w Im G(jw) > 0 is linear in q at each w, so the feasible q is an
-    interval, computed exactly on the frequency grid.
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> r = popov_criterion(ct.tf([1], [1, 3, 3, 1]), 6.0)  # Popov sector of 1/(s+1)^3 is [0, 8)
-    >>> r.passed, round(r.k_max, 2), round(r.q_k_max, 1)
-    (True, 8.0, 1.0)
-    """
-    if not isinstance(G, (ct.StateSpace, ct.TransferFunction)):
-        raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
-    if G.ninputs != 1 or G.noutputs != 1:
-        raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
-    k = float(k)
-    if not (np.isfinite(k) and k > 0):
-        raise ValueError(f"{k=} must be positive and finite")
-    S = minimal_realization(G)
-    poles = np.linalg.eigvals(S.A) if S.nstates else np.zeros(0)
-    if np.any(poles.real >= 0):
-        raise ValueError(f"G must be Hurwitz for the Popov criterion, poles={poles.tolist()}")
-    if np.abs(S.D).max() > 0:
-        raise ValueError(f"G must be strictly proper, D={S.D.tolist()}")
-    w = default_omega(poles, 4000) if omega is None else _check_omega(omega)
-    w = np.concatenate([[0.0], w[w > 0]])
-    g = eval_ss(S.A, S.B, S.C, S.D, 1j * w)[:, 0, 0]
-    x, y = g.real, w * g.imag
-    a, c = 1.0 / k + x, -y  # condition a + q c > 0
-    tiny = 1e-14 * max(1.0, np.abs(c).max())
-    pos, neg, zer = c > tiny, c < -tiny, np.abs(c) <= tiny
-    q_min = max(0.0, float(np.max(-a[pos] / c[pos], initial=-np.inf)))
-    q_max = float(np.min(a[neg] / -c[neg], initial=np.inf))
-    ok = bool(q_min < q_max and np.all(a[zer] > 0))
-    # the clearance 1/k + min_w (x - q y) is concave in q; its maximizer gives q and k_max
-    q_k, f_k = _popov_line_max(x, y, 1e4 / max(w[1], 1e-12))
-    k_max = -1.0 / f_k if f_k < 0 else np.inf
-    return PopovResult(passed=ok, k=k, omega=w, x=x, y=y, q_min=q_min, q_max=q_max,
-                       q=q_k if ok else np.nan, k_max=float(k_max), q_k_max=q_k)
-
-
 # ----------------------------------------------------------------------------- finite domain
 @dataclass(frozen=True)
 class FiniteDomainResult:
@@ -564,7 +513,7 @@ class FiniteDomainResult:
     actuator_range: float
 
 
-def finite_domain(saturation_limits, sector_lower_bounds, *,
+def finite_domain(saturation_limits: ArrayLike, sector_lower_bounds: ArrayLike, *,
                   actuator_range: float = 0.2) -> FiniteDomainResult:
     """Domain |u| <= L/k on which a unit-slope saturation of limit L lies in the sector [k, 1].
 
@@ -572,6 +521,20 @@ def finite_domain(saturation_limits, sector_lower_bounds, *,
     Kmin(2,2) = 0.9 for B11 (limit 0.0055), so 0.0055/0.9 = 0.0061, about 3 % of the
     +-0.2 V actuator range (§6.6.1); sector 3 has Kmin(5,5) = 0.84 for B14 (limit 0.003),
     so 0.003/0.84 = 0.00357, about 2 % (exactly 1.8 %, §6.7.1).
+
+    Parameters
+    ----------
+    saturation_limits : array_like
+        Positive limits L of the unit-slope saturations, 1-D, shape (n_paths,).
+    sector_lower_bounds : array_like
+        Lower sector bounds k in (0, 1] of the same paths, shape (n_paths,).
+    actuator_range : float
+        Actuator limit used to express the domains as ratios (0.2 V in the paper).
+
+    Returns
+    -------
+    FiniteDomainResult
+        Per-path domains L/k, the smallest one and their ratios to `actuator_range`.
 
     Examples
     --------
@@ -600,6 +563,18 @@ def sector_from_saturation(limit: float, domain: float) -> float:
     """Lower sector bound of a unit-slope saturation over |u| <= domain: min(1, limit/domain).
 
     Paper §6.6.2: B11 (limit 0.0055) over the actuator range +-0.2 lies in [0.0275, 1].
+
+    Parameters
+    ----------
+    limit : float
+        Saturation limit, positive.
+    domain : float
+        Half-width of the input range |u| <= domain, positive.
+
+    Returns
+    -------
+    float
+        The lower sector bound min(1, limit/domain) (the upper bound is 1).
 
     Examples
     --------

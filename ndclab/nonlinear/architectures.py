@@ -60,7 +60,7 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-from ndclab.nonlinear.lti import as_siso, hstack, minimal_realization, siso_ratio
+from ndclab.nonlinear.lti import as_siso, hstack, minimal_realization
 
 __all__ = [
     "U3NDC",
@@ -72,18 +72,27 @@ __all__ = [
     "LinearLoop",
     "Sector",
     "Architecture",
-    "design_u3ndc",
-    "design_gdndc",
-    "design_gindc",
-    "design_plr",
-    "design_plrqc",
 ]
 
 _ZERO = ct.ss([], [], [], [[0.0]])
 _ONE = ct.ss([], [], [], [[1.0]])
 
 
-def _check_limits(limits: Sequence[float], B3: float) -> np.ndarray:
+def check_limits(limits: Sequence[float], B3: float) -> np.ndarray:
+    """Validate the U1 saturation limits u11 > u12 > ... > u1m > 0 against the actuator limit.
+
+    Parameters
+    ----------
+    limits : sequence of float
+        U1 limits, non-empty, positive and strictly decreasing (eq. 13).
+    B3 : float
+        Actuator limit; every U1 limit must lie below it.
+
+    Returns
+    -------
+    numpy.ndarray
+        The limits as a float array, shape (m,).
+    """
     lim = np.asarray(limits, dtype=float)
     if lim.ndim != 1 or lim.size == 0:
         raise ValueError(f"limits={list(lim.ravel())} must be a non-empty 1-d sequence")
@@ -170,6 +179,16 @@ class Sector:
 
         ``limits`` are the saturation limits of channels 2.. (B11..B1m, B3); sat_L(u)/u >= k
         holds for |u| <= L/k.
+
+        Parameters
+        ----------
+        limits : sequence of float
+            Saturation limits of the channels B11..B1m, B3, shape (m+1,).
+
+        Returns
+        -------
+        float
+            The smallest L/k over the channels with k = Kmin > 0 (inf when none has).
         """
         lim = np.asarray(limits, dtype=float)
         kmin = np.diag(self.Kmin)[1:]
@@ -177,8 +196,6 @@ class Sector:
             raise ValueError(f"limits has {lim.size} entries, expected {kmin.size}")
         pos = kmin > 0
         return float(np.min(lim[pos] / kmin[pos])) if np.any(pos) else float("inf")
-
-
 
 
 # --------------------------------------------------------------------------- architectures
@@ -207,10 +224,21 @@ class Architecture:
             raise TypeError(f"u3 must be a U3NDC, got {type(self.u3)}")
         if any(not isinstance(p, U1Path) for p in self.paths):
             raise TypeError("paths must be U1Path instances")
-        _check_limits([p.limit for p in self.paths], self.u3.B3)
+        check_limits([p.limit for p in self.paths], self.u3.B3)
 
-    def row(self, P) -> ct.StateSpace:
-        """Minimal 1 x (m+2) row [C P, N11, ..., N1m, -TNDC3] / (1 + TNDC3)."""
+    def row(self, P: ct.StateSpace | ct.TransferFunction) -> ct.StateSpace:
+        """Minimal 1 x (m+2) row [C P, N11, ..., N1m, -TNDC3] / (1 + TNDC3).
+
+        Parameters
+        ----------
+        P : control.StateSpace or control.TransferFunction
+            SISO plant model (not stored in the architecture).
+
+        Returns
+        -------
+        control.StateSpace
+            One output, m+2 inputs, minimal realisation.
+        """
         G = hstack([self.C * as_siso(P, "P")] + [p.N for p in self.paths])
         T3 = self.u3.TNDC3
         d3 = float(T3.D[0, 0])
@@ -228,22 +256,45 @@ class Architecture:
         B[ng:, :] -= T3.B @ (dw + e3)
         return minimal_realization(ct.ss(A, B, cw, dw))
 
-    def teq(self, P) -> ct.StateSpace:
+    def teq(self, P: ct.StateSpace | ct.TransferFunction) -> ct.StateSpace:
         """Equivalent linear system Teq(s), (m+2) x (m+2), identical rows, y = -Teq psi.
 
         The realisation is a column of ones times the minimal row, so ``nstates`` equals the
         number of Smith-McMillan poles of Teq.
+
+        Parameters
+        ----------
+        P : control.StateSpace or control.TransferFunction
+            SISO plant model (not stored in the architecture).
+
+        Returns
+        -------
+        control.StateSpace
+            Teq(s), m+2 outputs and m+2 inputs; G = Teq in ``absstab.circle_criterion_mimo``.
         """
         r = self.row(P)
         k = self.m + 2
         ones = np.ones((k, 1))
         return ct.ss(r.A, r.B, ones @ r.C, ones @ r.D)
 
-    def loop_transmission(self, P, gains: Sequence[float]) -> ct.StateSpace:
+    def loop_transmission(self, P: ct.StateSpace | ct.TransferFunction,
+                          gains: Sequence[float]) -> ct.StateSpace:
         """SISO loop k0 C P / (1 + (1 - k3) TNDC3 + sum_i k_i N1i) with psi_i = k_i u.
 
         ``gains`` = [k0 (actuator), k1..km (B1i), k3 (B3)]; e.g. all ones gives the U1 loop
         with every path linear, [1, 0, ..., 0, 1] the U2 loop C P.
+
+        Parameters
+        ----------
+        P : control.StateSpace or control.TransferFunction
+            SISO plant model (not stored in the architecture).
+        gains : sequence of float
+            Channel gains [k0, k1, ..., km, k3], shape (m+2,).
+
+        Returns
+        -------
+        control.StateSpace
+            SISO loop transmission, minimal realisation.
         """
         g = np.asarray(gains, dtype=float)
         if g.shape != (self.m + 2,):
@@ -259,6 +310,20 @@ class Architecture:
 
         A saturation with limit L satisfies sat(u)/u >= min(1, L/u_max) there; ``margin`` keeps
         Kmax - Kmin positive definite (the paper uses 0.9999).
+
+        Parameters
+        ----------
+        u_max : float
+            Half-width of the input domain |u| <= u_max, positive (V).
+        actuator : tuple of float
+            Sector (kmin, kmax) of the actuator channel A, 0 <= kmin < kmax.
+        margin : float
+            The B-channel lower bounds are capped at 1 - margin.
+
+        Returns
+        -------
+        Sector
+            Diagonal (m+2) x (m+2) sector [A, B11, ..., B1m, B3] named ``"|u| <= u_max"``.
         """
         if u_max <= 0:
             raise ValueError(f"{u_max=} must be positive")
@@ -270,11 +335,23 @@ class Architecture:
                       name=f"|u| <= {u_max:g}")
 
     def blocks(self) -> list[ct.StateSpace]:
-        """The SISO linear parts [C, N11, ..., N1m, TNDC3] (for the simulator)."""
+        """Return the SISO linear parts [C, N11, ..., N1m, TNDC3] (for the simulator).
+
+        Returns
+        -------
+        list of control.StateSpace
+            The m+2 continuous-time blocks, in the order of the simulator's bank.
+        """
         return [self.C] + [p.N for p in self.paths] + [self.u3.TNDC3]
 
     def describe(self) -> str:
-        """Short text summary of the architecture."""
+        """Short text summary of the architecture.
+
+        Returns
+        -------
+        str
+            One line for C, TNDC3 and B3, then one line per U1 path (order, limit, DC gain).
+        """
         lines = [f"{self.kind}: m = {self.m} U1 path(s), C order {self.C.nstates}, "
                  f"TNDC3 order {self.u3.TNDC3.nstates}, B3 = {self.u3.B3:g} V"]
         for i, p in enumerate(self.paths, 1):
@@ -293,6 +370,7 @@ class _SinglePath(Architecture):
 
     @property
     def paths(self) -> tuple[U1Path, ...]:
+        """The single U1 path, as a 1-tuple."""
         return (self.path,)
 
     def __post_init__(self) -> None:
@@ -398,160 +476,14 @@ class LinearLoop(Architecture):
 
     @property
     def u3(self) -> U3NDC:  # type: ignore[override]
+        """Inactive U3 NDC: TNDC3 = 0 with the actuator limit B3."""
         return U3NDC(_ZERO, self.B3)
 
     @property
     def paths(self) -> tuple[U1Path, ...]:
+        """Inactive U1 paths: N1i = 0 with the limits ``limits_u1``."""
         return tuple(U1Path(_ZERO, lim) for lim in self.limits_u1)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "limits_u1", tuple(float(x) for x in self.limits_u1))
         self._validate()
-
-
-# --------------------------------------------------------------------------- designers
-def design_u3ndc(P, C, CAS, B3: float = 0.2) -> U3NDC:
-    """U3 NDC with TNDC3 = (C - CAS) P / (1 + CAS P), so that (C P - TNDC3)/(1 + TNDC3) = CAS P.
-
-    1 + TNDC3 = (1 + C P)/(1 + CAS P): its zeros are the closed-loop poles of C P, its poles
-    those of CAS P, so both closed loops must be stable.
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> s = ct.tf('s')
-    >>> u3 = design_u3ndc(1 / (s + 1), 10.0, 1.0)
-    >>> round(float(u3.TNDC3.dcgain()), 6)  # 9 * 1 / (1 + 1)
-    4.5
-    """
-    P, C, CAS = as_siso(P, "P"), as_siso(C, "C"), as_siso(CAS, "CAS")
-    T3 = (C - CAS) * ct.feedback(P, CAS)
-    return U3NDC(minimal_realization(T3), B3)
-
-
-def _zero_u3(B3: float) -> U3NDC:
-    return U3NDC(_ZERO, B3)
-
-
-def design_gdndc(P, C, CAS, limit: float = 0.0055, u3: U3NDC | None = None,
-                 **ratio_kw) -> GDNDC:
-    """Gain-decreasing NDC (eq. 9-10): N11 = C/CAS - 1, so C/(1 + N11) = CAS for |u| <= limit.
-
-    Parameters
-    ----------
-    P, C, CAS : control.StateSpace or TransferFunction
-        Plant (U2 model), Nyquist-stable compensator and absolutely stable compensator.
-    limit : float
-        Limit eps1 of B11 (0.0055 V in the paper).
-    u3 : U3NDC, optional
-        Saturation NDC; default ``design_u3ndc(P, C, CAS)``.
-    **ratio_kw
-        Passed to :func:`siso_ratio`.
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> s = ct.tf('s')
-    >>> nd = design_gdndc(1 / (s + 1), 10.0, 1.0)
-    >>> round(float(nd.path.N.dcgain()), 6)
-    9.0
-    """
-    if u3 is None:
-        u3 = design_u3ndc(P, C, CAS)
-    N = siso_ratio(C, CAS, **ratio_kw) - _ONE
-    return GDNDC(as_siso(C, "C"), u3, U1Path(minimal_realization(N), limit))
-
-
-def design_gindc(P, C, P1, limit: float, u3: U3NDC | None = None, **ratio_kw) -> GINDC:
-    """Gain-increasing NDC (§4.2): N1 = P1/P - 1, so C P1/(1 + N1) = C P for |u| <= limit.
-
-    ``u3=None`` means no U3 NDC (TNDC3 = 0, B3 = 0.2).
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> s = ct.tf('s')
-    >>> gi = design_gindc(1 / (s + 1), 10.0, 0.5 / (s + 1), limit=0.01)
-    >>> round(float(gi.path.N.dcgain()), 6)
-    -0.5
-    """
-    u3 = _zero_u3(0.2) if u3 is None else u3
-    N = siso_ratio(P1, P, **ratio_kw) - _ONE
-    return GINDC(as_siso(C, "C"), u3, U1Path(minimal_realization(N), limit))
-
-
-def _plr_paths(P, models, limits, ratio_kw) -> list[ct.StateSpace]:
-    """N1j = Pj/P - P(j-1)/P (P0 = P), the telescoping form of equality condition (12)."""
-    prev = _ONE
-    out = []
-    for j, Pj in enumerate(models, 1):
-        Rj = siso_ratio(as_siso(Pj, f"models[{j - 1}]"), P, **ratio_kw)
-        out.append(minimal_realization(Rj - prev))
-        prev = Rj
-    return out
-
-
-def design_plr(P, C, models: Sequence, limits: Sequence[float], u3: U3NDC | None = None,
-               **ratio_kw) -> PLR:
-    """Parallel loop recovery: 1 + sum_{i<=j} N1i = Pj/P for u1(j+1) < |u| <= u1j (eq. 12).
-
-    Parameters
-    ----------
-    P, C : control.StateSpace or TransferFunction
-        U2 plant model and Nyquist-stable compensator.
-    models : sequence of SISO systems
-        U1 plant models P1..Pm of diminishing low-frequency modulus.
-    limits : sequence of float
-        u11 > u12 > ... > u1m > 0 (eq. 13).
-    u3 : U3NDC, optional
-        Saturation NDC (default none: TNDC3 = 0, B3 = 0.2).
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> s = ct.tf('s')
-    >>> P = 1 / (s + 1)
-    >>> plr = design_plr(P, 10.0, [0.8 * P, 0.5 * P], [0.01, 0.005])
-    >>> [round(float(p.N.dcgain()), 6) for p in plr.paths]
-    [-0.2, -0.3]
-    """
-    u3 = _zero_u3(0.2) if u3 is None else u3
-    _check_limits(limits, u3.B3)
-    if len(models) != len(limits):
-        raise ValueError(f"models has {len(models)} entries but limits has {len(limits)} (m)")
-    Ns = _plr_paths(as_siso(P, "P"), models, limits, ratio_kw)
-    paths = tuple(U1Path(N, lim) for N, lim in zip(Ns, limits, strict=True))
-    return PLR(as_siso(C, "C"), u3, paths)
-
-
-def design_plrqc(P, C, models: Sequence, limits: Sequence[float], quiescent,
-                 u3: U3NDC | None = None, **ratio_kw) -> PLRQC:
-    """PLR with quiescent compensation: m-1 recovery paths and a last, loop-reducing path.
-
-    Paths 1..m-1 follow (12) with ``models`` = [P1..P(m-1)]; the last path N1m makes
-    1 + sum_{i<=m} N1i = C/CQ, so the loop for |u| <= u1m is the shallow CQ P
-    (``quiescent`` = CQ, e.g. the absolutely stable CAS).
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> s = ct.tf('s')
-    >>> P = 1 / (s + 1)
-    >>> q = design_plrqc(P, 10.0, [0.8 * P], [0.01, 0.005], quiescent=2.0)
-    >>> round(float(q.paths[-1].N.dcgain()), 6)  # 10/2 - 0.8
-    4.2
-    """
-    u3 = _zero_u3(0.2) if u3 is None else u3
-    _check_limits(limits, u3.B3)
-    if len(models) + 1 != len(limits):
-        raise ValueError(f"models has {len(models)} entries, limits {len(limits)}: "
-                         "PLRQC needs m-1 models for m limits")
-    P = as_siso(P, "P")
-    Ns = _plr_paths(P, models, limits, ratio_kw)
-    prev = siso_ratio(models[-1], P, **ratio_kw) if models else _ONE
-    Nq = siso_ratio(C, quiescent, **ratio_kw) - prev
-    Ns.append(minimal_realization(Nq))
-    paths = tuple(U1Path(N, lim) for N, lim in zip(Ns, limits, strict=True))
-    return PLRQC(as_siso(C, "C"), u3, paths)
-
-

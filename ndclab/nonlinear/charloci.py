@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import linear_sum_assignment
 
 from ndclab.nonlinear import lti as _lti
@@ -28,6 +29,16 @@ def as_statespace(G: ct.StateSpace | ct.TransferFunction) -> ct.StateSpace:
 
     A MIMO `TransferFunction` is realized element by element (python-control needs slycot for
     that); the result is generally not minimal: pass it to `minimal_realization`.
+
+    Parameters
+    ----------
+    G : control.StateSpace or control.TransferFunction
+        Continuous-time system, SISO or MIMO.
+
+    Returns
+    -------
+    control.StateSpace
+        `G` itself when it is already a StateSpace, else a realization of it.
 
     Examples
     --------
@@ -78,8 +89,20 @@ def minimal_realization(G: ct.StateSpace | ct.TransferFunction) -> ct.StateSpace
 
 
 def eval_ss(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
-            s: np.ndarray) -> np.ndarray:
+            s: ArrayLike) -> np.ndarray:
     """Evaluate C (sI - A)^-1 B + D at complex points `s`; returns shape (len(s), p, m).
+
+    Parameters
+    ----------
+    A, B, C, D : numpy.ndarray
+        State-space matrices, shapes (n, n), (n, m), (p, n) and (p, m); n may be 0.
+    s : array_like
+        Complex evaluation points (a scalar counts as one point).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex frequency response, shape (len(s), p, m).
 
     Examples
     --------
@@ -100,8 +123,21 @@ def eval_ss(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
     return out
 
 
-def default_omega(poles: np.ndarray, n: int = 1500) -> np.ndarray:
+def default_omega(poles: ArrayLike, n: int = 1500) -> np.ndarray:
     """Log-spaced grid from 1e-3 x the slowest to 1e3 x the fastest nonzero pole (rad/s).
+
+    Parameters
+    ----------
+    poles : array_like
+        Poles of the system (complex); those with modulus <= 1e-9 are ignored, and with
+        none left the grid is 1e-3 to 1e3 rad/s.
+    n : int
+        Number of grid points.
+
+    Returns
+    -------
+    numpy.ndarray
+        Increasing frequencies in rad/s, shape (n,).
 
     Examples
     --------
@@ -116,13 +152,46 @@ def default_omega(poles: np.ndarray, n: int = 1500) -> np.ndarray:
     return np.logspace(np.log10(lo), np.log10(hi), n)
 
 
-def classify_poles(poles: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
+def check_omega(omega: ArrayLike | None) -> np.ndarray | None:
+    """Validate a user frequency grid for the frequency-domain criteria.
+
+    Parameters
+    ----------
+    omega : array_like or None
+        Frequencies in rad/s: 1-D, at least two points, finite, >= 0 and strictly increasing.
+        None (use the default grid of the caller) is passed through.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        `omega` as a float array, or None when `omega` is None.
+
+    Examples
+    --------
+    >>> check_omega([0.0, 1.0, 10.0])
+    array([ 0.,  1., 10.])
+    """
+    if omega is None:
+        return None
+    w = np.asarray(omega, dtype=float)
+    if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w < 0) \
+            or np.any(np.diff(w) <= 0):
+        raise ValueError(f"omega must be 1-D, finite, >= 0 and increasing, got {omega!r}")
+    return w
+
+
+def classify_poles(poles: ArrayLike) -> tuple[int, np.ndarray, np.ndarray]:
     """Count right-half-plane poles and find the imaginary-axis ones, robust to rounding.
 
     Poles closer than 1e-4 * max(1, max|p|) are grouped; a repeated pole (an integrator
     chain, say) comes out of an eigenvalue solver spread around its true value, but the
     group mean is accurate. A group whose mean has |Re| <= 1e-9 * max(1, max|p|) lies on
     the imaginary axis; any other group counts as right-half plane when its mean has Re > 0.
+
+    Parameters
+    ----------
+    poles : array_like
+        Poles (complex), any shape; flattened.
 
     Returns
     -------
@@ -159,7 +228,7 @@ def classify_poles(poles: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
     return n_rhp, np.array(axis_w, dtype=float), np.array(spread, dtype=float)
 
 
-def nyquist_contour(omega: np.ndarray, poles: np.ndarray) -> np.ndarray:
+def nyquist_contour(omega: ArrayLike, poles: ArrayLike) -> np.ndarray:
     """Upper half (s = jw, w >= 0) of the Nyquist contour, indented around imaginary-axis poles.
 
     Indentation convention: each pole j*wp on the imaginary axis (see `classify_poles`) is
@@ -167,6 +236,19 @@ def nyquist_contour(omega: np.ndarray, poles: np.ndarray) -> np.ndarray:
     (w0 = smallest positive grid frequency; a quarter circle from s = r to s = j r for a pole
     at the origin), so such poles count as *stable* open-loop poles, and the loci follow
     arcs of large radius there.
+
+    Parameters
+    ----------
+    omega : array_like
+        Frequency grid in rad/s (w >= 0, increasing, with at least one positive value);
+        s = 0 is always included.
+    poles : array_like
+        Open-loop poles, used to find the imaginary-axis poles to indent around.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex contour points, ordered by increasing Im(s).
 
     Examples
     --------
@@ -309,11 +391,26 @@ def _refine(s: np.ndarray, f_eval, max_pass: int = 6) -> tuple[np.ndarray, np.nd
     return s, vals
 
 
-def contour_response(L: ct.StateSpace, omega: np.ndarray | None = None
+def contour_response(L: ct.StateSpace, omega: ArrayLike | None = None
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Tracked eigenvalues of L(s) along the refined, indented upper-half Nyquist contour.
 
     Returns the contour points s (complex, w >= 0) and the loci, shape (m, len(s)).
+
+    Parameters
+    ----------
+    L : control.StateSpace
+        Square continuous-time loop transmission.
+    omega : array_like or None
+        Frequency grid in rad/s (None: `default_omega` of the poles of L); midpoints are
+        inserted where the loci jump.
+
+    Returns
+    -------
+    s : numpy.ndarray
+        Complex contour points of the upper half (w >= 0), shape (n_s,).
+    loci : numpy.ndarray
+        Complex eigenvalues of L(s), tracked into branches, shape (m, n_s).
 
     Examples
     --------
@@ -333,12 +430,25 @@ def contour_response(L: ct.StateSpace, omega: np.ndarray | None = None
     return s, track_loci(vals).T
 
 
-def generalized_nyquist(L: ct.StateSpace, omega: np.ndarray | None = None) -> NyquistCount:
+def generalized_nyquist(L: ct.StateSpace, omega: ArrayLike | None = None) -> NyquistCount:
     """Count encirclements of -1 by the characteristic loci of a square loop L(s).
 
     The closed loop (I + L)^-1 is stable iff the count equals the number of open right-half
     plane poles of L (imaginary-axis poles are indented on the right: see `nyquist_contour`).
     When a locus passes through -1 (to 1e-12) the counts are None.
+
+    Parameters
+    ----------
+    L : control.StateSpace
+        Square continuous-time loop transmission.
+    omega : array_like or None
+        Frequency grid in rad/s (None: `default_omega` of the poles of L).
+
+    Returns
+    -------
+    NyquistCount
+        The contour, the loci and the encirclement counts from the loci and from
+        det(I + L).
 
     Examples
     --------

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "saturation_df",
@@ -17,10 +19,22 @@ __all__ = [
     "GainTableNonlinearity",
 ]
 
-def saturation_df(amplitude, limit: float = 1.0) -> np.ndarray:
+def saturation_df(amplitude: ArrayLike, limit: float = 1.0) -> np.ndarray:
     r"""Closed-form describing function of the unit-slope saturation sat(u) = clip(u, -a, a).
 
     N(A) = 1 for A <= a, else (2/pi) [asin(a/A) + (a/A) sqrt(1 - (a/A)^2)].
+
+    Parameters
+    ----------
+    amplitude : array_like
+        Amplitudes A > 0 of the sinusoidal input, any shape.
+    limit : float
+        Saturation limit a > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Real gains N(A) in (0, 1], same shape as `amplitude`.
 
     Examples
     --------
@@ -36,8 +50,22 @@ def saturation_df(amplitude, limit: float = 1.0) -> np.ndarray:
     return (2 / np.pi) * (np.arcsin(r) + r * np.sqrt(1 - r * r))
 
 
-def deadzone_df(amplitude, width: float) -> np.ndarray:
-    """Describing function of a unit-slope dead zone of half-width d: N = 1 - sat_df(A, d).
+def deadzone_df(amplitude: ArrayLike, width: float) -> np.ndarray:
+    """Return the describing function of a unit-slope dead zone of half-width d.
+
+    N(A) = 1 - sat_df(A, d), with sat_df the saturation describing function `saturation_df`.
+
+    Parameters
+    ----------
+    amplitude : array_like
+        Amplitudes A > 0 of the sinusoidal input, any shape.
+    width : float
+        Half-width d > 0 of the dead zone.
+
+    Returns
+    -------
+    numpy.ndarray
+        Real gains N(A) in [0, 1), 0 for A <= d, same shape as `amplitude`.
 
     Examples
     --------
@@ -49,10 +77,24 @@ def deadzone_df(amplitude, width: float) -> np.ndarray:
     return 1.0 - saturation_df(amplitude, width)
 
 
-def relay_hysteresis_df(amplitude, b: float, c: float) -> np.ndarray:
-    """Describing function of a relay of output +-b with hysteresis half-width c (A > c).
+def relay_hysteresis_df(amplitude: ArrayLike, b: float, c: float) -> np.ndarray:
+    """Return the describing function of a relay of output +-b with hysteresis half-width c.
 
     N(A) = (4 b / (pi A)) (sqrt(1 - (c/A)^2) - j c/A), as `control.relay_hysteresis_nonlinearity`.
+
+    Parameters
+    ----------
+    amplitude : array_like
+        Amplitudes A > c of the sinusoidal input, any shape.
+    b : float
+        Relay output level, positive.
+    c : float
+        Hysteresis half-width, >= 0 (0: ideal relay).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex gains N(A), same shape as `amplitude`.
 
     Examples
     --------
@@ -71,6 +113,11 @@ def relay_hysteresis_df(amplitude, b: float, c: float) -> np.ndarray:
 class DeadZoneNonlinearity(ct.DescribingFunctionNonlinearity):
     """Unit-slope dead zone of half-width `width`, usable with python-control's DF tools.
 
+    Parameters
+    ----------
+    width : float
+        Half-width of the dead zone, positive; the output is sign(x) max(|x| - width, 0).
+
     Examples
     --------
     >>> F = DeadZoneNonlinearity(0.5)
@@ -78,20 +125,32 @@ class DeadZoneNonlinearity(ct.DescribingFunctionNonlinearity):
     (1.5, 0.0)
     """
 
-    def __init__(self, width: float):
+    def __init__(self, width: float) -> None:
         super().__init__()
         if not width > 0:
             raise ValueError(f"{width=} must be positive")
         self.width = float(width)
 
-    def __call__(self, x):
+    def __call__(self, x: ArrayLike) -> np.ndarray:
+        """Return the dead-zone output sign(x) max(|x| - width, 0)."""
         return np.sign(x) * np.maximum(np.abs(x) - self.width, 0.0)
 
     def _isstatic(self):
         return True
 
-    def describing_function(self, A):
-        """Closed-form describing function at amplitude A."""
+    def describing_function(self, A: float) -> float:
+        """Closed-form describing function at amplitude A.
+
+        Parameters
+        ----------
+        A : float
+            Amplitude of the sinusoidal input, positive.
+
+        Returns
+        -------
+        float
+            N(A) = ``deadzone_df(A, width)``.
+        """
         return float(deadzone_df(A, self.width))
 
 
@@ -113,8 +172,10 @@ class LimitCycleResult:
     response: ct.DescribingFunctionResponse
 
 
-def predict_limit_cycles(G, nonlinearity, amplitudes, *,
-                         omega: np.ndarray | None = None) -> LimitCycleResult:
+def predict_limit_cycles(G: ct.StateSpace | ct.TransferFunction,
+                         nonlinearity: ct.DescribingFunctionNonlinearity | Callable,
+                         amplitudes: ArrayLike, *,
+                         omega: ArrayLike | None = None) -> LimitCycleResult:
     """Limit cycles of y = G u, u = -F(y) predicted by `control.describing_function_response`.
 
     Parameters
@@ -126,8 +187,13 @@ def predict_limit_cycles(G, nonlinearity, amplitudes, *,
         `control.relay_hysteresis_nonlinearity(b, c)`.
     amplitudes : array_like
         Increasing amplitudes at which N(A) is evaluated.
-    omega : array_like, optional
-        Frequencies (rad/s) for the Nyquist curve of G.
+    omega : array_like or None
+        Frequencies (rad/s) for the Nyquist curve of G (None: python-control's default).
+
+    Returns
+    -------
+    LimitCycleResult
+        Amplitude and frequency of each predicted limit cycle (empty arrays when none).
 
     Examples
     --------
@@ -176,7 +242,7 @@ class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
     0.1
     """
 
-    def __init__(self, amplitudes, gains):
+    def __init__(self, amplitudes: ArrayLike, gains: ArrayLike) -> None:
         super().__init__()
         a = np.asarray(amplitudes, dtype=float)
         g = np.asarray(gains)
@@ -192,8 +258,19 @@ class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
         self.amplitudes = a.copy()
         self.gains = g.astype(complex) if self.is_complex else np.real(g).astype(float)
 
-    def describing_function(self, A):
-        """Interpolated gain at amplitude A (linear in log A, constant outside the table)."""
+    def describing_function(self, A: float) -> complex | float:
+        """Interpolated gain at amplitude A (linear in log A, constant outside the table).
+
+        Parameters
+        ----------
+        A : float
+            Input amplitude, >= 0 (0 gives the first table gain).
+
+        Returns
+        -------
+        complex or float
+            N(A): complex for a complex table, float otherwise.
+        """
         if not A >= 0:
             raise ValueError(f"{A=} must be non-negative")
         if A == 0:
@@ -204,9 +281,10 @@ class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
                                                                       np.imag(self.gains))
         return complex(g) if self.is_complex else float(np.real(g))
 
-    def __call__(self, x):
-        """Quasi-static output ``Re N(|x|) x`` (the describing function is the exact N only
-        for a constant real table).
+    def __call__(self, x: float) -> float:
+        """Quasi-static output ``Re N(|x|) x``.
+
+        The describing function is the exact N only for a constant real table.
         """
         return float(np.real(self.describing_function(abs(float(x))))) * x
 

@@ -1,230 +1,27 @@
-"""Loop shaping from poles and zeros in Hz; the Nyquist-stable C(s) of O'Brien & O'Brien §6.4."""
+"""Loop measurements of a SISO loop transmission T in Hz: feedback, crossover, margins, Nichols.
+
+These are the loop-shape targets of O'Brien & O'Brien §2.1 and §6.4 (the loop shapes
+themselves are built from the factors of ``nonlinear.loopfactors``).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import control
 import numpy as np
-import scipy.linalg
 import scipy.optimize
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 __all__ = [
-    "real_zero", "real_pole", "complex_zeros", "complex_poles", "lead", "zpk_hz", "cascade",
-
     "feedback_db", "min_feedback_db", "crossover_hz", "worst_positive_feedback_db",
     "functional_bandwidth_hz", "NyquistStableReport", "is_nyquist_stable", "GainMargins",
     "gain_margins", "LoopReport", "loop_report", "plot_nichols",
 ]
-
-_TWO_PI = 2.0 * np.pi
-
-
-# ----------------------------------------------------------------------------- builders
-def _check_f(name: str, f_hz: float) -> float:
-    f = float(f_hz)
-    if not np.isfinite(f) or f <= 0.0:
-        raise ValueError(f"{name}={f_hz!r} must be a positive, finite frequency in Hz")
-    return f
-
-
-def _check_zeta(zeta: float) -> float:
-    z = float(zeta)
-    if not np.isfinite(z) or z <= 0.0:
-        raise ValueError(f"zeta={zeta!r} must be positive (0 < zeta)")
-    return z
-
-
-def real_zero(f_hz: float) -> control.TransferFunction:
-    """Real zero ``s/w + 1`` at `f_hz` (unity DC gain, improper on its own).
-
-    Parameters
-    ----------
-    f_hz : float
-        Corner frequency in Hz, positive.
-
-    Returns
-    -------
-    control.TransferFunction
-        ``s/(2 pi f_hz) + 1``. Combine it with poles through :func:`cascade`.
-
-    Examples
-    --------
-    >>> abs(complex(real_zero(4.0)(2j * np.pi * 4.0)))  # sqrt(2) at the corner
-    1.414...
-    """
-    w = _TWO_PI * _check_f("f_hz", f_hz)
-    return control.tf([1.0 / w, 1.0], [1.0])
-
-
-def real_pole(f_hz: float) -> control.TransferFunction:
-    """Real pole ``1/(s/w + 1)`` at `f_hz`, unity DC gain.
-
-    Examples
-    --------
-    >>> abs(complex(real_pole(10.0)(2j * np.pi * 10.0)))
-    0.707...
-    """
-    w = _TWO_PI * _check_f("f_hz", f_hz)
-    return control.tf([1.0], [1.0 / w, 1.0])
-
-
-def complex_zeros(f_hz: float, zeta: float) -> control.TransferFunction:
-    """Zero pair ``(s/w)^2 + 2 zeta s/w + 1`` at `f_hz` with damping `zeta`, unity DC gain.
-
-    Examples
-    --------
-    >>> abs(complex(complex_zeros(60.0, 0.25)(2j * np.pi * 60.0)))  # 2 zeta at w
-    0.5
-    """
-    w = _TWO_PI * _check_f("f_hz", f_hz)
-    z = _check_zeta(zeta)
-    return control.tf([1.0 / w**2, 2.0 * z / w, 1.0], [1.0])
-
-
-def complex_poles(f_hz: float, zeta: float) -> control.TransferFunction:
-    """Pole pair ``1/((s/w)^2 + 2 zeta s/w + 1)`` at `f_hz`, unity DC gain (``1/(2 zeta)`` at w).
-
-    Examples
-    --------
-    >>> abs(complex(complex_poles(10.0, 0.1)(2j * np.pi * 10.0)))
-    5.0...
-    """
-    w = _TWO_PI * _check_f("f_hz", f_hz)
-    z = _check_zeta(zeta)
-    return control.tf([1.0], [1.0 / w**2, 2.0 * z / w, 1.0])
-
-
-def lead(f_center_hz: float, octaves: float = 2.0) -> control.TransferFunction:
-    """Lead ``(s/wz + 1)/(s/wp + 1)`` `octaves` wide, centred (geometrically) at `f_center_hz`.
-
-    The zero is at ``f/2**(octaves/2)``, the pole at ``f*2**(octaves/2)``; the gain is unity at
-    DC (so ``2**octaves`` at high frequency, ``2**(octaves/2)`` in modulus at the centre, where
-    the phase lead is largest: ``arcsin((a-1)/(a+1))`` with ``a = 2**octaves``).
-
-    Examples
-    --------
-    >>> L = lead(100.0, 2.0)            # zero at 50 Hz, pole at 200 Hz
-    >>> round(float(np.degrees(np.angle(complex(L(2j * np.pi * 100.0))))), 2)
-    36.87
-    """
-    f = _check_f("f_center_hz", f_center_hz)
-    octv = float(octaves)
-    if not np.isfinite(octv) or octv <= 0.0:
-        raise ValueError(f"{octaves=} must be positive")
-    r = 2.0 ** (octv / 2.0)
-    wz, wp = _TWO_PI * f / r, _TWO_PI * f * r
-    return control.tf([1.0 / wz, 1.0], [1.0 / wp, 1.0])
-
-
-def _section_ss(num: np.ndarray, den: np.ndarray) -> control.StateSpace:
-    """Proper low-order section num/den -> balanced state space."""
-    sys = control.ss(control.tf(num, den))
-    A, B, C, D = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
-    if A.size:
-        _, (sc, _perm) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-        A = A * sc[None, :] / sc[:, None]
-        B = B / sc[:, None]
-        C = C * sc[None, :]
-    return control.ss(A, B, C, D)
-
-
-def cascade(*factors: control.TransferFunction, gain: float = 1.0) -> control.StateSpace:
-    """Series connection of low-order SISO factors as a well-scaled :class:`control.StateSpace`.
-
-    Numerator factors are packed first-fit into the denominators of the other factors, so that
-    each section is proper and of order at most two; the product is never formed as one
-    high-order polynomial (the 7th-order C(s) spans 4 Hz to 200 Hz).
-
-    Parameters
-    ----------
-    *factors : control.TransferFunction
-        SISO factors of order at most 2 (as from :func:`real_zero`, :func:`complex_poles`, ...).
-    gain : float
-        Scalar gain in front of the product.
-
-    Returns
-    -------
-    control.StateSpace
-
-    Examples
-    --------
-    >>> S = cascade(real_zero(4.0), complex_poles(7.0, 0.5), gain=2.0)
-    >>> S.nstates, round(float(S.dcgain()), 6)
-    (2, 2.0)
-    """
-    if not factors:
-        raise ValueError("factors must not be empty")
-    nums: list[np.ndarray] = []
-    dens: list[np.ndarray] = []
-    for i, f in enumerate(factors):
-        if not isinstance(f, control.TransferFunction) or f.ninputs != 1 or f.noutputs != 1:
-            raise TypeError(f"factor {i} must be a SISO control.TransferFunction, got {f!r}")
-        n = np.trim_zeros(np.atleast_1d(np.asarray(f.num[0][0], float)), "f")
-        d = np.trim_zeros(np.atleast_1d(np.asarray(f.den[0][0], float)), "f")
-        if n.size > 3 or d.size > 3:
-            raise ValueError(f"factor {i} has order > 2; split it into first/second-order factors")
-        if n.size > 1:
-            nums.append(n)
-        elif n.size == 1:
-            d = d / n[0]
-        if d.size > 1:
-            dens.append(d)
-        elif d.size == 1:
-            gain = gain / d[0]
-    slots = [[d, d.size - 1, np.array([1.0])] for d in dens]  # den, free order, num
-    for n in sorted(nums, key=lambda p: -p.size):
-        for s in slots:
-            if s[1] >= n.size - 1:
-                s[2] = np.polymul(s[2], n)
-                s[1] -= n.size - 1
-                break
-        else:
-            raise ValueError("cascade is improper: more zeros than poles")
-    sys = control.ss([], [], [], [[float(gain)]])
-    for d, _free, n in slots:
-        sys = control.series(sys, _section_ss(n, d))
-    return sys
-
-
-def zpk_hz(
-    zeros: list[float | tuple[float, float]],
-    poles: list[float | tuple[float, float]],
-    gain: float = 1.0,
-) -> control.StateSpace:
-    """Pole-zero-gain model from frequencies in Hz, each factor normalised to unity DC gain.
-
-    Parameters
-    ----------
-    zeros, poles : list of float or (f_hz, zeta)
-        A float is a real root at ``-2 pi f``; a pair ``(f_hz, zeta)`` a complex pair.
-    gain : float
-        DC gain of the result (the "K" of a Bode-form pole-zero-gain table).
-
-    Returns
-    -------
-    control.StateSpace
-
-    Examples
-    --------
-    >>> P = zpk_hz([4.0], [(7.0, 0.5), 100.0], gain=3.0)
-    >>> P.nstates, round(float(P.dcgain()), 6)
-    (3, 3.0)
-    """
-
-    def factor(item, real, cplx):
-        if isinstance(item, tuple):
-            if len(item) != 2:
-                raise ValueError(f"{item=} must be f_hz or (f_hz, zeta)")
-            return cplx(*item)
-        return real(item)
-
-    fz = [factor(z, real_zero, complex_zeros) for z in zeros]
-    fp = [factor(p, real_pole, complex_poles) for p in poles]
-    return cascade(*fz, *fp, gain=gain)
-
-
-# ----------------------------------------------------------------------------- §6.4 controller
 
 
 def _fresp(sys, f_hz) -> np.ndarray:
@@ -242,8 +39,6 @@ def _check_siso(sys, name: str = "T"):
         raise ValueError(f"{name} must be continuous-time")
 
 
-
-
 # ----------------------------------------------------------------------------- measurements
 _F_LO, _F_HI, _NF = 0.1, 5000.0, 6000
 
@@ -252,8 +47,20 @@ def _grid(f_lo: float = _F_LO, f_hi: float = _F_HI, n: int = _NF) -> np.ndarray:
     return np.logspace(np.log10(f_lo), np.log10(f_hi), n)
 
 
-def feedback_db(T, f_hz):
+def feedback_db(T: control.LTI, f_hz: ArrayLike) -> float | np.ndarray:
     """Feedback ``20 log10 |1 + T(j 2 pi f)|`` in dB at `f_hz` (float or array, Hz).
+
+    Parameters
+    ----------
+    T : control.LTI
+        SISO continuous-time loop transmission (e.g. ``control.series(C, P)``).
+    f_hz : array_like
+        Frequencies in Hz, >= 0, any shape.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Feedback in dB: a float for a scalar `f_hz`, else an array of its shape.
 
     Examples
     --------
@@ -268,8 +75,20 @@ def feedback_db(T, f_hz):
     return float(out[0]) if f.ndim == 0 else out.reshape(f.shape)
 
 
-def min_feedback_db(T, f_band: tuple[float, float] = (_F_LO, 10.0)) -> float:
+def min_feedback_db(T: control.LTI, f_band: tuple[float, float] = (_F_LO, 10.0)) -> float:
     """Smallest feedback (dB) over the band ``f_band = (f_lo, f_hi)`` Hz (log grid, 500 points).
+
+    Parameters
+    ----------
+    T : control.LTI
+        SISO continuous-time loop transmission (e.g. ``control.series(C, P)``).
+    f_band : tuple of float
+        ``(f_lo, f_hi)`` in Hz with 0 < f_lo < f_hi.
+
+    Returns
+    -------
+    float
+        Minimum of ``20 log10 |1 + T|`` over the band, dB.
 
     Examples
     --------
@@ -282,8 +101,18 @@ def min_feedback_db(T, f_band: tuple[float, float] = (_F_LO, 10.0)) -> float:
     return float(np.min(feedback_db(T, _grid(lo, hi, 500))))
 
 
-def crossover_hz(T) -> float:
+def crossover_hz(T: control.LTI) -> float:
     """Control bandwidth: the lowest frequency (Hz) where ``|T|`` falls through 1 (0 dB).
+
+    Parameters
+    ----------
+    T : control.LTI
+        SISO continuous-time loop transmission (e.g. ``control.series(C, P)``).
+
+    Returns
+    -------
+    float
+        Crossover frequency in Hz, searched over 0.1 Hz - 5 kHz and refined by root finding.
 
     Examples
     --------
@@ -311,8 +140,18 @@ def _worst_pf(T) -> tuple[float, float]:
     return float(-fb[i]) + 0.0, float(f[i])
 
 
-def worst_positive_feedback_db(T) -> float:
+def worst_positive_feedback_db(T: control.LTI) -> float:
     """Worst positive feedback, ``max_f -20 log10 |1 + T|`` (dB) over 0.1 Hz - 5 kHz.
+
+    Parameters
+    ----------
+    T : control.LTI
+        SISO continuous-time loop transmission (e.g. ``control.series(C, P)``).
+
+    Returns
+    -------
+    float
+        The largest positive feedback in dB (negative when ``|1 + T| > 1`` everywhere).
 
     Examples
     --------
@@ -324,13 +163,29 @@ def worst_positive_feedback_db(T) -> float:
     return _worst_pf(T)[0]
 
 
-def functional_bandwidth_hz(T, tol_db: float = 3.0, large_db: float = 20.0) -> float:
+def functional_bandwidth_hz(T: control.LTI, tol_db: float = 3.0,
+                            large_db: float = 20.0) -> float:
     """Functional bandwidth (Hz): end of the plateau ``|T| ~ T0`` of large feedback (§2.1).
 
     The plateau is the highest frequency below crossover where ``|T| >= large_db`` (large
     feedback) and the log-log slope of ``|T|`` has a local maximum flatter than -3 dB/oct;
     ``T0`` is ``|T|`` there, and the functional bandwidth is the first frequency above it
     where ``|T|`` is `tol_db` below ``T0``.
+
+    Parameters
+    ----------
+    T : control.LTI
+        SISO continuous-time loop transmission (e.g. ``control.series(C, P)``).
+    tol_db : float
+        Drop below ``T0`` that ends the plateau, dB, positive.
+    large_db : float
+        Smallest ``|T|`` (dB) counted as large feedback.
+
+    Returns
+    -------
+    float
+        Functional bandwidth in Hz (the crossover frequency when ``|T|`` never drops
+        `tol_db` below ``T0`` before it).
 
     Examples
     --------
@@ -365,8 +220,10 @@ def _cl_stable(T, k: float) -> bool:
 
 @dataclass(frozen=True)
 class NyquistStableReport:
-    """Is ``T`` Nyquist-stable (§2.1)? Open loop stable, Nyquist criterion satisfied, and a
-    roll-off steeper than -12 dB/oct over an interval below crossover.
+    """Is ``T`` Nyquist-stable (§2.1)? The three conditions of the definition.
+
+    Open loop stable, Nyquist criterion satisfied, and a roll-off steeper than -12 dB/oct
+    over an interval below crossover.
 
     Attributes
     ----------
@@ -379,6 +236,7 @@ class NyquistStableReport:
     steepest_db_per_oct : float
         Most negative slope of ``|T|`` below crossover (dB/oct).
     crossover_hz : float
+        0 dB crossover of ``T``, Hz (see :func:`crossover_hz`).
     ok : bool
         All three conditions.
     """
@@ -391,8 +249,18 @@ class NyquistStableReport:
     ok: bool
 
 
-def is_nyquist_stable(T) -> NyquistStableReport:
+def is_nyquist_stable(T: control.LTI) -> NyquistStableReport:
     """Check the Nyquist-stable definition of §2.1 for loop transmission `T`.
+
+    Parameters
+    ----------
+    T : control.LTI
+        SISO continuous-time loop transmission (e.g. ``control.series(C, P)``).
+
+    Returns
+    -------
+    NyquistStableReport
+        The three conditions, the steep band and the steepest slope below crossover.
 
     Examples
     --------
@@ -449,11 +317,22 @@ def _edge(T, k_stable: float, k_unstable: float) -> float:
     return float(np.exp(b))
 
 
-def gain_margins(T) -> GainMargins:
+def gain_margins(T: control.LTI) -> GainMargins:
     """Upper and lower gain margins of a stable closed loop ``T/(1+T)``.
 
     Sweeps k over 1e-4..1e4 (400 log points) and bisects the first stability change on
     either side of k = 1.
+
+    Parameters
+    ----------
+    T : control.LTI
+        SISO continuous-time loop transmission (e.g. ``control.series(C, P)``).
+        The closed loop ``T/(1+T)`` must be stable.
+
+    Returns
+    -------
+    GainMargins
+        Upper and lower gain margins as factors and in dB.
 
     Examples
     --------
@@ -496,10 +375,13 @@ class LoopReport:
     worst_positive_feedback_db : float
         ``max -20 log10 |1+T|`` (<= 6 dB), at ``worst_positive_feedback_hz``.
     worst_positive_feedback_hz : float
+        Frequency of the worst positive feedback, Hz.
     functional_bandwidth_hz : float
         See :func:`functional_bandwidth_hz` (about 10 Hz).
     nyquist : NyquistStableReport
+        See :func:`is_nyquist_stable`.
     margins : GainMargins
+        See :func:`gain_margins`.
     """
 
     T: object
@@ -512,13 +394,38 @@ class LoopReport:
     nyquist: NyquistStableReport
     margins: GainMargins
 
-    def plot_nichols(self, ax=None):
-        """Nichols chart of ``T`` with the -180 deg line and the 6 dB M-contour; returns ax."""
+    def plot_nichols(self, ax: Axes | None = None) -> Axes:
+        """Nichols chart of ``T`` with the -180 deg line and the 6 dB M-contour; returns ax.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on (a new figure if None).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on (see :func:`plot_nichols`).
+        """
         return plot_nichols(self.T, ax=ax)
 
 
-def loop_report(T, f_functional_hz: float = 10.0) -> LoopReport:
+def loop_report(T: control.LTI, f_functional_hz: float = 10.0) -> LoopReport:
     """Aggregate every loop measurement of this module for `T`.
+
+    Parameters
+    ----------
+    T : control.LTI
+        SISO continuous-time loop transmission (e.g. ``control.series(C, P)``).
+        The closed loop ``T/(1+T)`` must be stable (see :func:`gain_margins`).
+    f_functional_hz : float
+        Upper edge (Hz) of the band 0.1 Hz - `f_functional_hz` of ``min_feedback_db``.
+
+    Returns
+    -------
+    LoopReport
+        Feedback, crossover, positive feedback, functional bandwidth, Nyquist stability
+        and gain margins of `T`.
 
     Examples
     --------
@@ -529,24 +436,30 @@ def loop_report(T, f_functional_hz: float = 10.0) -> LoopReport:
     (40, True, True)
     """
     _check_siso(T)
-    f = _check_f("f_functional_hz", f_functional_hz)
+    f = float(f_functional_hz)
+    if not np.isfinite(f) or f <= 0.0:
+        raise ValueError(f"f_functional_hz={f_functional_hz!r} must be a positive, finite "
+                         "frequency in Hz")
     wpf, wpf_f = _worst_pf(T)
     return LoopReport(T, min_feedback_db(T, (_F_LO, f)), f, crossover_hz(T), wpf, wpf_f,
                       functional_bandwidth_hz(T), is_nyquist_stable(T), gain_margins(T))
 
 
-def plot_nichols(T, ax=None, f_hz=None, m_db: float = 6.0, **line_kw):
-    """Nichols chart: loop phase (deg, unwrapped) vs ``20 log10 |T|``, with the -180 deg line
+def plot_nichols(T: control.LTI, ax: Axes | None = None, f_hz: ArrayLike | None = None,
+                 m_db: float = 6.0, **line_kw: Any) -> Axes:
+    """Draw the Nichols chart of `T` with the -180 deg line and a positive-feedback contour.
+
+    Nichols chart: loop phase (deg, unwrapped) vs ``20 log10 |T|``, with the -180 deg line
     and the contour ``|1 + T| = 10**(-m_db/20)`` (positive feedback of `m_db` dB).
 
     Parameters
     ----------
     T : control.LTI
         SISO loop transmission.
-    ax : matplotlib.axes.Axes, optional
+    ax : matplotlib.axes.Axes or None
         Axes to draw on (a new figure if None).
-    f_hz : array_like, optional
-        Frequencies (Hz); default 0.5 Hz - 2 kHz.
+    f_hz : array_like or None
+        Frequencies (Hz); None: 3000 log-spaced points over 0.5 Hz - 2 kHz.
     m_db : float
         Positive-feedback contour to draw (6 dB: the §6.4 bound).
     **line_kw
@@ -555,6 +468,7 @@ def plot_nichols(T, ax=None, f_hz=None, m_db: float = 6.0, **line_kw):
     Returns
     -------
     matplotlib.axes.Axes
+        The axes drawn on.
 
     Examples
     --------

@@ -11,13 +11,27 @@ from typing import Sequence
 import control as ct
 import numpy as np
 import scipy.linalg as sla
+from numpy.typing import ArrayLike
 
 __all__ = ["as_siso", "freqresp_siso", "hstack", "minimal_realization", "siso_ratio",
            "sparse_realization", "zpk_to_ss"]
 
 
-def as_siso(sys, name: str) -> ct.StateSpace:
-    """Return ``sys`` as a continuous-time SISO StateSpace, validating it."""
+def as_siso(sys: ct.StateSpace | ct.TransferFunction | float, name: str) -> ct.StateSpace:
+    """Return ``sys`` as a continuous-time SISO StateSpace, validating it.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction or float
+        SISO continuous-time system; a real number is a static gain.
+    name : str
+        Name of the argument, used in the error messages.
+
+    Returns
+    -------
+    control.StateSpace
+        `sys` itself when it is a StateSpace, else its realization (no states for a gain).
+    """
     if isinstance(sys, (int, float, np.floating, np.integer)) and not isinstance(sys, bool):
         return ct.ss([], [], [], [[float(sys)]])
     if not isinstance(sys, (ct.StateSpace, ct.TransferFunction)):
@@ -120,7 +134,21 @@ def _section_ss(zeros: np.ndarray, poles: np.ndarray) -> ct.StateSpace:
 
 
 def zpk_to_ss(z: Sequence[complex], p: Sequence[complex], k: float) -> ct.StateSpace:
-    """Well-conditioned StateSpace of k prod(s - z)/prod(s - p) as a cascade of sections."""
+    """Well-conditioned StateSpace of k prod(s - z)/prod(s - p) as a cascade of sections.
+
+    Parameters
+    ----------
+    z, p : sequence of complex
+        Zeros and poles (rad/s), closed under conjugation; no more zeros than poles.
+    k : float
+        Gain k in front of the products (not the DC gain).
+
+    Returns
+    -------
+    control.StateSpace
+        Series connection of first- and second-order sections, balanced by a diagonal
+        similarity.
+    """
     z, p = np.asarray(z, dtype=complex), np.asarray(p, dtype=complex)
     if z.size > p.size:
         raise ValueError(f"improper zpk: {z.size=} > {p.size=}")
@@ -193,7 +221,9 @@ def _cancel(z: np.ndarray, p: np.ndarray, rtol: float) -> tuple[np.ndarray, np.n
     return np.array(z, dtype=complex), np.array(p, dtype=complex)
 
 
-def siso_ratio(num, den, *, roll_off_hz: float = 2000.0, rtol: float = 1e-7) -> ct.StateSpace:
+def siso_ratio(num: ct.StateSpace | ct.TransferFunction | float,
+               den: ct.StateSpace | ct.TransferFunction | float, *,
+               roll_off_hz: float = 2000.0, rtol: float = 1e-7) -> ct.StateSpace:
     """Proper, stable rational realisation of num(s)/den(s) (e.g. Pj/P or C/CAS).
 
     Common roots are cancelled.  Poles in the closed right half plane (zeros of ``den``) are
@@ -202,8 +232,8 @@ def siso_ratio(num, den, *, roll_off_hz: float = 2000.0, rtol: float = 1e-7) -> 
 
     Parameters
     ----------
-    num, den : control.StateSpace or TransferFunction
-        SISO continuous-time systems.
+    num, den : control.StateSpace, control.TransferFunction or float
+        SISO continuous-time systems (a float is a static gain).
     roll_off_hz : float
         Frequency of the poles added to make an improper ratio proper.
     rtol : float
@@ -212,6 +242,7 @@ def siso_ratio(num, den, *, roll_off_hz: float = 2000.0, rtol: float = 1e-7) -> 
     Returns
     -------
     control.StateSpace
+        Stable, proper realisation of the ratio (see `zpk_to_ss`).
 
     Examples
     --------
@@ -237,7 +268,18 @@ def siso_ratio(num, den, *, roll_off_hz: float = 2000.0, rtol: float = 1e-7) -> 
 
 
 def hstack(blocks: Sequence[ct.StateSpace]) -> ct.StateSpace:
-    """1 x k StateSpace [G1, ..., Gk] from SISO blocks (block-diagonal states)."""
+    """Build the 1 x k StateSpace [G1, ..., Gk] from SISO blocks (block-diagonal states).
+
+    Parameters
+    ----------
+    blocks : sequence of control.StateSpace
+        SISO blocks G1..Gk (any number of states each).
+
+    Returns
+    -------
+    control.StateSpace
+        One output, k inputs; the states of Gj are stacked in the order of `blocks`.
+    """
     As = [b.A for b in blocks]
     A = sla.block_diag(*As) if sum(a.shape[0] for a in As) else np.zeros((0, 0))
     n = A.shape[0]
@@ -252,7 +294,8 @@ def hstack(blocks: Sequence[ct.StateSpace]) -> ct.StateSpace:
     return ct.ss(A, B, C, D)
 
 
-def sparse_realization(A: np.ndarray, B: np.ndarray, C: np.ndarray):
+def sparse_realization(A: np.ndarray, B: np.ndarray,
+                       C: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Similar realisation with a sparse A: real modal (1x1/2x2 blocks) or real Schur.
 
     A is first balanced by an exact power-of-two diagonal similarity (LAPACK ``gebal``): the
@@ -295,11 +338,23 @@ def sparse_realization(A: np.ndarray, B: np.ndarray, C: np.ndarray):
     return np.ascontiguousarray(Tq), Z.T @ Bb, Cb @ Z
 
 
-def freqresp_siso(sys: ct.StateSpace, s: np.ndarray) -> np.ndarray:
+def freqresp_siso(sys: ct.StateSpace, s: ArrayLike) -> np.ndarray:
     """G(s) = C (sI - A)^-1 B + D of a SISO state space at many points, in one batched solve.
 
     python-control's ``sys(s)`` solves one system per point in a Python loop; for the
     thousands of Welch bins of a spectrum this is the same arithmetic in one LAPACK call.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        SISO system (only the first input and output are used).
+    s : array_like
+        Complex evaluation points, any shape (flattened).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex G(s), shape (s.size,).
 
     Examples
     --------

@@ -74,11 +74,29 @@ class KernelMechanism(Protocol):
     """What the NDC simulator needs of a nonlinear mechanism: the kernel's plain arrays."""
 
     def params_array(self, dt: float) -> np.ndarray:
-        """Parameter vector for sample period `dt` (s), in the layout described above."""
+        """Parameter vector for sample period `dt` (s), in the layout described above.
+
+        Parameters
+        ----------
+        dt : float
+            Sample period in s; the kernel functions must then be called with the same `dt`.
+
+        Returns
+        -------
+        numpy.ndarray
+            float64 vector: the ``N_HEAD`` header entries (indices ``IDX_*``) followed by
+            the row-major ZOH matrices of R(s) (see `pack_params`).
+        """
         ...
 
     def initial_state(self) -> np.ndarray:
-        """State vector at rest, of length ``state_size(params_array(dt))``."""
+        """State vector at rest, of length ``state_size(params_array(dt))``.
+
+        Returns
+        -------
+        numpy.ndarray
+            float64 state ``[q, v, z, r_1..r_nr]`` of the mechanism at rest.
+        """
         ...
 
 (IDX_DT, IDX_NSUB, IDX_M, IDX_C, IDX_K, IDX_FPV, IDX_KS, IDX_FC, IDX_FS, IDX_VS, IDX_SIGMA0,
@@ -86,8 +104,26 @@ class KernelMechanism(Protocol):
 N_HEAD = 13
 
 
-def pack_params(head: np.ndarray, Ad: np.ndarray, Bd: np.ndarray, Cd: np.ndarray, Dd: float):
-    """Concatenate the header and the row-major ZOH matrices of R(s) into one float64 array."""
+def pack_params(head: np.ndarray, Ad: np.ndarray, Bd: np.ndarray, Cd: np.ndarray,
+                Dd: float) -> np.ndarray:
+    """Concatenate the header and the row-major ZOH matrices of R(s) into one float64 array.
+
+    Parameters
+    ----------
+    head : numpy.ndarray
+        The ``N_HEAD`` header entries, indexed by the ``IDX_*`` constants.
+    Ad, Bd, Cd : numpy.ndarray
+        ZOH matrices of R(s) for one sub-step: Ad of shape (nr, nr), Bd and Cd of nr
+        entries each (raveled); nr must equal ``head[IDX_NR]``.
+    Dd : float
+        Direct feed-through of R(s).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64 vector ``[head, Ad.ravel(), Bd.ravel(), Cd.ravel(), Dd]``, length
+        ``N_HEAD + nr * nr + 2 * nr + 1``.
+    """
     return np.concatenate(
         [np.asarray(head, float), Ad.ravel(), Bd.ravel(), Cd.ravel(), np.array([float(Dd)])]
     )

@@ -1,4 +1,4 @@
-"""Fast sampled closed-loop simulation of NDC architectures, spectra and limit-cycle detection.
+"""Fast sampled closed-loop simulation of NDC architectures, with the spectra of its records.
 
 The loop of ``nonlinear.architectures`` is run at ``fs`` (default 5 kHz) by a numba kernel:
 
@@ -25,27 +25,33 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Union
 
 import control as ct
 import numpy as np
 import scipy.signal as sps
+from numpy.typing import ArrayLike
 
 from ndclab.nonlinear import _ndc_kernel as K
 from ndclab.nonlinear import mechanism_kernel as MK
 from ndclab.nonlinear.architectures import Architecture, as_siso
+from ndclab.nonlinear.limitcycle import LimitCycle, detect_limit_cycle
 from ndclab.nonlinear.lti import freqresp_siso, sparse_realization
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 __all__ = [
     "Bank",
-    "LimitCycle",
     "Result",
-    "detect_limit_cycle",
     "discretize_bank",
-    "reference_simulation",
     "simulate",
     "simulate_batch",
     "spectral_feedback_db",
 ]
+
+#: a plant of the loop: the nonlinear mechanism kernel or a strictly proper linear model
+Plant = Union[MK.KernelMechanism, ct.StateSpace, ct.TransferFunction]
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,16 +111,46 @@ class Bank:
     Ts: float
 
 
-def _tustin_blocks(arch: Architecture, Ts: float) -> list[ct.StateSpace]:
+def tustin_blocks(arch: Architecture, Ts: float) -> list[ct.StateSpace]:
+    """Return the linear parts [C, N11..N1m, TNDC3] of `arch` discretised by Tustin at `Ts` s.
+
+    Parameters
+    ----------
+    arch : Architecture
+        The compensator.
+    Ts : float
+        Sample period, s; static blocks (no states) are kept as they are.
+
+    Returns
+    -------
+    list of control.StateSpace
+        The m+2 discrete-time (or static) blocks, python-control's own realisations.
+    """
     return [ct.c2d(b, Ts, "tustin") if b.nstates else b for b in arch.blocks()]
 
 
-def discretize_bank(arch: Architecture, fs: float, gains: np.ndarray | None = None) -> Bank:
-    """Tustin-discretise the linear parts of ``arch`` and check well-posedness."""
+def discretize_bank(arch: Architecture, fs: float, gains: ArrayLike | None = None) -> Bank:
+    """Tustin-discretise the linear parts of ``arch`` and check well-posedness.
+
+    Parameters
+    ----------
+    arch : Architecture
+        The compensator (GDNDC, GINDC, PLR, PLRQC or LinearLoop).
+    fs : float
+        Sample rate, Hz, positive.
+    gains : array_like or None
+        Channel gains [k0, k1..km, k3], shape (m+2,), used in the well-posedness check of
+        the algebraic loop (None: ones, the true nonlinearities).
+
+    Returns
+    -------
+    Bank
+        The stacked sparse realisation of [C, N11..N1m, TNDC3] and the algebraic-loop data.
+    """
     if not np.isfinite(fs) or fs <= 0:
         raise ValueError(f"{fs=} must be positive")
     Ts = 1.0 / fs
-    blocks = _tustin_blocks(arch, Ts)
+    blocks = tustin_blocks(arch, Ts)
     n = np.array([b.nstates for b in blocks], dtype=np.int64)
     offsets = np.concatenate([[0], np.cumsum(n)]).astype(np.int64)
     N = int(offsets[-1])
@@ -164,107 +200,6 @@ def _check_well_posed(bp: np.ndarray, hb: np.ndarray, outer_slope: float) -> Non
 
 
 @dataclass(frozen=True, eq=False)
-class LimitCycle:
-    """A detected sustained oscillation.
-
-    Attributes
-    ----------
-    frequency_hz : float
-        Frequency of the dominant spectral line.
-    amplitude : float
-        Amplitude of the equivalent sinusoid (sqrt(2 x line power)).
-    concentration : float
-        Smallest fraction, over the segments, of the signal variance inside the line.
-    """
-
-    frequency_hz: float
-    amplitude: float
-    concentration: float
-
-
-def _line(x: np.ndarray, fs: float, nper: int, half_width: int) -> tuple[float, float, float]:
-    """Line frequency (power centroid of the peak bins), line power and variance fraction."""
-    f, p = sps.welch(x, fs=fs, nperseg=nper, detrend="constant", window="hann")
-    df = f[1] - f[0]
-    p[0] = 0.0
-    i = int(np.argmax(p))
-    lo, hi = max(0, i - half_width), min(p.size, i + half_width + 1)
-    total = float(np.sum(p) * df)
-    line = float(np.sum(p[lo:hi]) * df)
-    f_c = float(np.sum(f[lo:hi] * p[lo:hi]) / np.sum(p[lo:hi])) if line > 0 else 0.0
-    return f_c, line, (line / total if total > 0 else 0.0)
-
-
-def detect_limit_cycle(y: np.ndarray, fs: float, *, n_segments: int = 2,
-                       resolution_hz: float = 1.0, min_concentration: float = 0.5,
-                       min_amplitude: float = 0.0) -> LimitCycle | None:
-    """Detect a sustained limit cycle: a narrow dominant spectral line in the second half.
-
-    The second half of ``y`` is cut into ``n_segments``; in each, a Welch PSD with
-    ``resolution_hz`` bins is taken.  A limit cycle is declared when in *every* segment
-    (a) the dominant peak carries at least ``min_concentration`` of the variance within
-    +-2 bins (the Hann main lobe), (b) the peak frequency agrees within 2 bins, and (c) the line
-    amplitude stays within a factor 2 (sustained, not a decaying transient).  Justification: a
-    sinusoid puts all its power into the main lobe; broadband noise through a stable loop spreads
-    its power over the loop bandwidth, so >= 50 % inside 5 bins (5 Hz by default) needs a
-    resonance with a half-power bandwidth of a few Hz (damping < ~0.03 at 16 Hz), i.e. a loop
-    at the edge of oscillation; such borderline cases are reported with their concentration.
-    White noise puts about 5/n_bins of its power there.  The default needs >= 8 s at any fs.
-
-    Parameters
-    ----------
-    y : array_like
-        Signal, 1-d.
-    fs : float
-        Sample rate, Hz.
-    n_segments, resolution_hz, min_concentration, min_amplitude
-        Detection settings (see above); ``min_amplitude`` rejects lines below a noise floor.
-
-    Returns
-    -------
-    LimitCycle or None
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> t = np.arange(40000) / 5000
-    >>> rng = np.random.default_rng(0)
-    >>> lc = detect_limit_cycle(0.01 * np.sin(2 * np.pi * 63 * t)
-    ...                         + 0.002 * rng.standard_normal(t.size), 5000)
-    >>> round(lc.frequency_hz), round(lc.amplitude, 3)
-    (63, 0.01)
-    >>> detect_limit_cycle(rng.standard_normal(t.size), 5000) is None
-    True
-    """
-    y = np.asarray(y, dtype=float)
-    if y.ndim != 1:
-        raise ValueError(f"y must be 1-d, got shape {y.shape}")
-    if not np.isfinite(fs) or fs <= 0:
-        raise ValueError(f"{fs=} must be positive")
-    if n_segments < 2:
-        raise ValueError(f"{n_segments=} must be >= 2")
-    if not 0 < min_concentration <= 1:
-        raise ValueError(f"{min_concentration=} must be in (0, 1]")
-    half = y[y.size // 2 :]
-    seg_len = half.size // n_segments
-    nper = int(round(fs / resolution_hz))
-    if seg_len < 2 * nper:
-        raise ValueError(f"record too short: {y.size=} samples give segments of {seg_len} < "
-                         f"2 x {nper} (fs / resolution_hz)")
-    if not np.all(np.isfinite(half)):
-        return None
-    res = [_line(half[k * seg_len : (k + 1) * seg_len], fs, nper, 2) for k in range(n_segments)]
-    f0 = np.array([r[0] for r in res])
-    amp = np.sqrt(2 * np.array([r[1] for r in res]))
-    conc = np.array([r[2] for r in res])
-    df = fs / nper
-    if (np.all(conc >= min_concentration) and np.ptp(f0) <= 2 * df and f0.min() > 0
-            and amp.min() >= 0.5 * amp.max() and amp.min() > min_amplitude):
-        return LimitCycle(float(np.median(f0)), float(np.mean(amp)), float(conc.min()))
-    return None
-
-
-@dataclass(frozen=True, eq=False)
 class Result:
     """Record of one closed-loop run.
 
@@ -309,19 +244,59 @@ class Result:
 
     def spectrum(self, signal: str = "y", resolution_hz: float = 1.0) -> tuple[np.ndarray,
                                                                               np.ndarray]:
-        """Welch power spectral density (frequency Hz, PSD unit^2/Hz) of ``y``, ``u`` or ``d``."""
+        """Welch power spectral density (frequency Hz, PSD unit^2/Hz) of ``y``, ``u`` or ``d``.
+
+        Parameters
+        ----------
+        signal : str
+            ``"y"`` (sensor), ``"u"`` (controller output) or ``"d"`` (disturbance).
+        resolution_hz : float
+            Bin width, Hz: segments of ``fs / resolution_hz`` samples (at most the record).
+
+        Returns
+        -------
+        f_hz, psd : numpy.ndarray
+            Frequencies (Hz, from 0) and the one-sided PSD (unit^2/Hz), same length.
+        """
         x = {"y": self.y, "u": self.u, "d": self.d}.get(signal)
         if x is None:
             raise ValueError(f"{signal=} must be 'y', 'u' or 'd'")
         nper = min(x.size, int(round(self.fs / resolution_hz)))
         return sps.welch(x, fs=self.fs, nperseg=nper, detrend="constant")
 
-    def limit_cycle(self, **kw) -> LimitCycle | None:
-        """:func:`detect_limit_cycle` on the sensor signal (None for a diverged run)."""
+    def limit_cycle(self, **kw: Any) -> LimitCycle | None:
+        """Run :func:`~ndclab.nonlinear.limitcycle.detect_limit_cycle` on the sensor signal.
+
+        Parameters
+        ----------
+        **kw
+            Detection settings passed to ``detect_limit_cycle`` (``n_segments``,
+            ``resolution_hz``, ``min_concentration``, ``min_amplitude``).
+
+        Returns
+        -------
+        LimitCycle or None
+            The detected oscillation; None when there is none or the run diverged.
+        """
         return None if self.diverged else detect_limit_cycle(self.y, self.fs, **kw)
 
-    def plot_spectrum(self, ax=None, signal: str = "y", **kw):
-        """Plot the PSD in dB on ``ax`` (log frequency axis); returns the Axes."""
+    def plot_spectrum(self, ax: Axes | None = None, signal: str = "y", **kw: Any) -> Axes:
+        """Plot the PSD in dB on ``ax`` (log frequency axis); returns the Axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None draws on the current axes (``plt.gca()``).
+        signal : str
+            ``"y"``, ``"u"`` or ``"d"`` (see :meth:`spectrum`, 1 Hz bins).
+        **kw
+            Passed to ``ax.semilogx``.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
         import matplotlib.pyplot as plt
 
         ax = plt.gca() if ax is None else ax
@@ -331,8 +306,21 @@ class Result:
         ax.set_ylabel(f"PSD of {signal} (dB/Hz)")
         return ax
 
-    def plot(self, ax=None, **kw):
-        """Plot the sensor signal against time on ``ax``; returns the Axes."""
+    def plot(self, ax: Axes | None = None, **kw: Any) -> Axes:
+        """Plot the sensor signal against time on ``ax``; returns the Axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None draws on the current axes (``plt.gca()``).
+        **kw
+            Passed to ``ax.plot``.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
         import matplotlib.pyplot as plt
 
         ax = plt.gca() if ax is None else ax
@@ -342,7 +330,22 @@ class Result:
         return ax
 
 
-def _linear_plant(plant, Ts: float):
+def zoh_plant(plant: ct.StateSpace | ct.TransferFunction,
+              Ts: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Discretise a strictly proper linear SISO plant exactly by ZOH at period `Ts` s.
+
+    Parameters
+    ----------
+    plant : control.StateSpace or control.TransferFunction
+        Continuous-time SISO plant with D = 0.
+    Ts : float
+        Sample period, s.
+
+    Returns
+    -------
+    Ap, Bp, Cp : numpy.ndarray
+        Discrete state matrix (n, n) (C-contiguous), input vector (n,) and output vector (n,).
+    """
     P = as_siso(plant, "plant")
     if abs(float(P.D[0, 0])) > 0:
         raise ValueError(f"plant must be strictly proper, got D={float(P.D[0, 0])}")
@@ -366,7 +369,21 @@ def _disturbance(n: int, d_rms: float, rng, d) -> np.ndarray:
     return d_rms * rng.standard_normal(n)
 
 
-def _gains(arch: Architecture, gains) -> np.ndarray:
+def channel_gains(arch: Architecture, gains: ArrayLike | None) -> np.ndarray:
+    """Validate the channel gains [k0, k1..km, k3] of `arch` (None: ones).
+
+    Parameters
+    ----------
+    arch : Architecture
+        The compensator, for its number m of U1 paths.
+    gains : array_like or None
+        Scale factors of [A, B11..B1m, B3], shape (m+2,); None gives ones.
+
+    Returns
+    -------
+    numpy.ndarray
+        The gains as floats, shape (m+2,).
+    """
     if gains is None:
         return np.ones(arch.m + 2)
     g = np.asarray(gains, dtype=float)
@@ -375,8 +392,9 @@ def _gains(arch: Architecture, gains) -> np.ndarray:
     return g
 
 
-def simulate(arch: Architecture, plant, *, duration_s: float = 8.0, fs: float = 5000.0,
-             d_rms: float = 0.0, rng=None, d=None, gains=None,
+def simulate(arch: Architecture, plant: Plant, *, duration_s: float = 8.0, fs: float = 5000.0,
+             d_rms: float = 0.0, rng: np.random.Generator | int | None = None,
+             d: ArrayLike | None = None, gains: ArrayLike | None = None,
              blowup: float = 1e6, label: str | None = None) -> Result:
     """Simulate the sampled closed loop of ``arch`` around ``plant``.
 
@@ -407,6 +425,7 @@ def simulate(arch: Architecture, plant, *, duration_s: float = 8.0, fs: float = 
     Returns
     -------
     Result
+        The records y, u, the NDC nonlinearity outputs and d, with the divergence flag.
 
     Examples
     --------
@@ -421,7 +440,7 @@ def simulate(arch: Architecture, plant, *, duration_s: float = 8.0, fs: float = 
         raise ValueError(f"{duration_s=} must be positive")
     if not np.isfinite(blowup) or blowup <= 0:
         raise ValueError(f"{blowup=} must be positive")
-    kg = _gains(arch, gains)
+    kg = channel_gains(arch, gains)
     bank = discretize_bank(arch, fs, kg)
     n = int(round(duration_s * fs)) if d is None else int(np.size(d))
     dist = _disturbance(n, d_rms, rng, d)
@@ -434,21 +453,40 @@ def simulate(arch: Architecture, plant, *, duration_s: float = 8.0, fs: float = 
         p = plant.params_array(bank.Ts)
         k = K.run_mech(*args, p, plant.initial_state(), dist, blowup, y, u, b)
     else:
-        Ap, Bp, Cp = _linear_plant(plant, bank.Ts)
+        Ap, Bp, Cp = zoh_plant(plant, bank.Ts)
         k = K.run_linear(*args, Ap, Bp, Cp, np.zeros(Bp.size), dist, blowup, y, u, b)
     lab = arch.kind if label is None else label
     return Result(y, u, b, dist, float(fs), lab, int(k), {"Ts": bank.Ts})
 
 
-def simulate_batch(archs: Mapping[str, Architecture], plant, *,
-                   levels: Sequence[float] | Mapping[object, float] = (0.001,), rng=None,
-                   **kw) -> dict:
+def simulate_batch(archs: Mapping[str, Architecture], plant: Plant, *,
+                   levels: Sequence[float] | Mapping[object, float] = (0.001,),
+                   rng: np.random.Generator | int | None = None,
+                   **kw: Any) -> dict[tuple[str, object], Result]:
     """Simulate several architectures at several disturbance levels with common noise.
 
     ``levels`` are disturbance RMS values (V), or a mapping ``{key: rms}`` (e.g. the paper's
     levels, ``ndclab.obrien2019.disturbance_levels((0, 1, 4))``).  Every architecture sees the
     same disturbance sequence at a given level (paired comparison).  Returns
     ``{(name, key): Result}``; other keywords go to :func:`simulate`.
+
+    Parameters
+    ----------
+    archs : mapping of str to Architecture
+        Compensators by name.
+    plant : KernelMechanism, control.StateSpace or control.TransferFunction
+        The plant, as in :func:`simulate`.
+    levels : sequence of float or mapping
+        Disturbance RMS values (V), each its own key, or ``{key: rms}``.
+    rng : numpy.random.Generator or int or None
+        Random source; the levels draw their sequences from it in turn.
+    **kw
+        Passed to :func:`simulate` (``duration_s`` and ``fs`` also set the record length).
+
+    Returns
+    -------
+    dict
+        ``{(name, key): Result}``, labelled ``"name @ key"``.
     """
     rng = np.random.default_rng(rng) if not isinstance(rng, np.random.Generator) else rng
     table = dict(levels) if isinstance(levels, Mapping) else {lev: lev for lev in levels}
@@ -462,102 +500,23 @@ def simulate_batch(archs: Mapping[str, Architecture], plant, *,
     return out
 
 
-def _ref_solve_u(v: float, D: np.ndarray, lims: np.ndarray, kg: np.ndarray) -> float:
-    """Independent algebraic-loop solve (bracketing root finder) for the reference loop."""
-    from scipy.optimize import brentq
-
-    def g(u):
-        sat = np.clip(u, -lims, lims)
-        return u - v + np.sum(D[1:-1] * kg[1:-1] * sat[:-1]) + D[-1] * (u - kg[-1] * sat[-1])
-
-    lo, hi = -1.0 - abs(v), 1.0 + abs(v)
-    while g(lo) > 0:
-        lo *= 2
-    while g(hi) < 0:
-        hi *= 2
-    return brentq(g, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=500)
-
-
-def reference_nlsys(arch: Architecture, plant, fs: float = 5000.0,
-                    gains=None) -> ct.NonlinearIOSystem:
-    """The same sampled loop as a python-control discrete ``nlsys`` (slow; for checks).
-
-    Input: the disturbance d; outputs: [y, u]; states: the Tustin controller blocks then the
-    plant (ZOH linear plant, or the mechanism stepped by its own kernel).  The controller
-    blocks are python-control's own ``c2d(..., 'tustin')`` realisations, not the sparse
-    (modal/Schur) forms of :class:`Bank`, and the algebraic loop is solved by a bracketing
-    root finder, so the comparison with :func:`simulate` checks those too.
-    """
-    kg = _gains(arch, gains)
-    bank = discretize_bank(arch, fs, kg)  # validates; its Ts, D and limits are reused
-    blocks = [(np.asarray(b.A), np.asarray(b.B)[:, 0], np.asarray(b.C)[0])
-              for b in _tustin_blocks(arch, bank.Ts)]
-    idx = np.cumsum([0] + [int(k) for k in bank.n])
-    nc = int(idx[-1])
-    if isinstance(plant, MK.KernelMechanism):
-        p = plant.params_array(bank.Ts)
-        n_plant = plant.initial_state().size
-
-        def sensor(xp):
-            return float(MK.mech_output(xp, p))
-
-        def plant_next(xp, a):
-            return MK.mech_step(xp, a, p, bank.Ts)[0]
-    else:
-        Ap, Bp, Cp = _linear_plant(plant, bank.Ts)
-        n_plant = Bp.size
-
-        def sensor(xp):
-            return float(Cp @ xp)
-
-        def plant_next(xp, a):
-            return Ap @ xp + Bp * a
-
-    def control_law(x):
-        y = sensor(x[nc:])
-        v = bank.D[0] * -y + blocks[0][2] @ x[idx[0] : idx[1]]
-        for i in range(1, len(blocks)):
-            v -= blocks[i][2] @ x[idx[i] : idx[i + 1]]
-        return y, _ref_solve_u(float(v), bank.D, bank.limits, kg)
-
-    def upd(t, x, d, params):
-        y, u = control_law(x)
-        sat = np.clip(u, -bank.limits, bank.limits)
-        inp = np.concatenate([[-y], kg[1:-1] * sat[:-1], [u - kg[-1] * sat[-1]]])
-        xn = np.empty_like(x)
-        for i, (A, B, _) in enumerate(blocks):
-            xn[idx[i] : idx[i + 1]] = A @ x[idx[i] : idx[i + 1]] + B * inp[i]
-        xn[nc:] = plant_next(x[nc:], kg[0] * sat[-1] + float(np.squeeze(d)))
-        return xn
-
-    def out(t, x, d, params):
-        return np.array(control_law(x))
-
-    return ct.nlsys(upd, out, inputs=["d"], outputs=["y", "u"], states=nc + n_plant,
-                    dt=bank.Ts, name="ndc_loop")
-
-
-def reference_simulation(arch: Architecture, plant, d: np.ndarray, fs: float = 5000.0,
-                         gains=None) -> tuple[np.ndarray, np.ndarray]:
-    """Run ``reference_nlsys`` with python-control's ``input_output_response``.
-
-    Returns (y, u), each (n_steps,), to compare with :func:`simulate` on the same ``d``.
-    """
-    d = np.asarray(d, dtype=float)
-    sys = reference_nlsys(arch, plant, fs, gains)
-    T = np.arange(d.size) / fs
-    r = ct.input_output_response(sys, T, d[None, :], X0=np.zeros(sys.nstates))
-    return r.outputs[0], r.outputs[1]
-
-
-def spectral_feedback_db(result: Result, plant, resolution_hz: float = 1.0) -> tuple[np.ndarray,
-                                                                                      np.ndarray]:
+def spectral_feedback_db(result: Result, plant: ct.StateSpace | ct.TransferFunction,
+                         resolution_hz: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Measured feedback 10 log10(|P(jw)|^2 S_dd / S_yy) of a closed-loop run, dB per bin.
 
     ``|P|^2 S_dd`` is the sensor spectrum the same disturbance would give in open loop through
     the linear model ``plant``; the ratio estimates |1 + T(jw)|^2 from the run (the loop's
     attenuation of the disturbance, positive dB = feedback, negative = regeneration).  Both
     spectra are Welch estimates of the same record (``Result.spectrum``, ``resolution_hz``).
+
+    Parameters
+    ----------
+    result : Result
+        A run with a nonzero disturbance (from :func:`simulate`).
+    plant : control.StateSpace or control.TransferFunction
+        Linear SISO model P of the plant, for the open-loop sensor spectrum.
+    resolution_hz : float
+        Welch bin width, Hz.
 
     Returns
     -------

@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.patches import Circle
+
+if TYPE_CHECKING:
+    from ndclab.nonlinear.absstab import CircleCriterionResult, SisoCircleResult
+    from ndclab.nonlinear.popov import PopovResult
 
 __all__ = [
     "plot_characteristic_loci",
@@ -14,22 +21,24 @@ __all__ = [
 ]
 
 
-def _axes(ax):
+def _axes(ax: Axes | None) -> Axes:
     return plt.gca() if ax is None else ax
 
 
-def plot_characteristic_loci(result, ax=None):
+def plot_characteristic_loci(result: CircleCriterionResult, ax: Axes | None = None) -> Axes:
     """Characteristic loci of Kmin G over the full contour, with the critical point -1.
 
     Parameters
     ----------
     result : CircleCriterionResult
         From `absstab.circle_criterion_mimo`.
-    ax : matplotlib Axes, optional
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None draws on the current axes (``plt.gca()``).
 
     Returns
     -------
-    matplotlib Axes
+    matplotlib.axes.Axes
+        The axes drawn on.
 
     Examples
     --------
@@ -55,8 +64,20 @@ def plot_characteristic_loci(result, ax=None):
     return ax
 
 
-def plot_min_eigenvalue(result, ax=None):
-    """lambda_min(Z(jw) + Z(jw)^H) versus frequency (rad/s), marking the minimum.
+def plot_min_eigenvalue(result: CircleCriterionResult, ax: Axes | None = None) -> Axes:
+    """Plot lambda_min(Z(jw) + Z(jw)^H) versus frequency (rad/s), marking the minimum.
+
+    Parameters
+    ----------
+    result : CircleCriterionResult
+        From `absstab.circle_criterion_mimo`; `omega` and `min_eig` are drawn.
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None draws on the current axes (``plt.gca()``).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
 
     Examples
     --------
@@ -82,8 +103,20 @@ def plot_min_eigenvalue(result, ax=None):
     return ax
 
 
-def plot_circle(result, ax=None):
-    """Nyquist curve of G with the disc D(k1, k2) (or the half plane for k1 = 0).
+def plot_circle(result: SisoCircleResult, ax: Axes | None = None) -> Axes:
+    """Plot the Nyquist curve of G with the disc D(k1, k2) (or the half plane for k1 = 0).
+
+    Parameters
+    ----------
+    result : SisoCircleResult
+        From `absstab.circle_criterion`; the disc is green when it passed, red when not.
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None draws on the current axes (``plt.gca()``).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
 
     Examples
     --------
@@ -113,13 +146,25 @@ def plot_circle(result, ax=None):
     return ax
 
 
-def plot_popov(result, ax=None):
-    """Popov plot (Re G, w Im G) with the Popov line through -1/k of slope 1/q.
+def plot_popov(result: PopovResult, ax: Axes | None = None) -> Axes:
+    """Draw the Popov plot (Re G, w Im G) with the Popov line through -1/k of slope 1/q.
+
+    Parameters
+    ----------
+    result : PopovResult
+        From `popov.popov_criterion`; the line uses `q`, or `q_k_max` when infeasible.
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None draws on the current axes (``plt.gca()``).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
 
     Examples
     --------
     >>> import control as ct
-    >>> from ndclab.nonlinear.absstab import popov_criterion
+    >>> from ndclab.nonlinear.popov import popov_criterion
     >>> r = popov_criterion(ct.tf([1], [1, 3, 3, 1]), 6.0)
     >>> fig, ax = plt.subplots()
     >>> plot_popov(r, ax=ax) is ax

@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-from ndclab.obrien2019 import paper, voicecoil  # noqa: F401
+from ndclab.obrien2019 import identification, paper, voicecoil  # noqa: F401
+from ndclab.obrien2019.identification import (
+    DiminishingModels,
+    ModulusShape,
+    choose_eps1,
+    fit_diminishing_models,
+    identify_at_rms,
+    modulus_shape,
+)
 from ndclab.obrien2019.paper import (
     NscDesign,
     nyquist_stable_controller,
@@ -12,22 +20,17 @@ from ndclab.obrien2019.paper import (
 from ndclab.obrien2019.voicecoil import (
     DEFAULT_EPS1_V,
     DISTURBANCE_LEVELS_VRMS,
-    DiminishingModels,
     InputDomains,
     Mechanism,
-    ModulusShape,
-    choose_eps1,
     disturbance,
     disturbance_levels,
     disturbance_rms,
-    fit_diminishing_models,
-    identify_at_rms,
-    modulus_shape,
     simulate_open_loop,
     surrogate_plant,
 )
 
 __all__ = [
+    "identification",
     "paper",
     "voicecoil",
     "NscDesign",

@@ -13,7 +13,7 @@ import control
 import numpy as np
 
 from ndclab.nonlinear.architectures import Sector
-from ndclab.nonlinear.loopshape import (
+from ndclab.nonlinear.loopfactors import (
     cascade,
     complex_poles,
     complex_zeros,
@@ -67,8 +67,9 @@ class NscDesign:
     crossover_hz: float = 40.0
 
 
-def nyquist_stable_controller(P, design: NscDesign | None = None) -> control.StateSpace:
-    """The 7th-order Nyquist-stable compensator C(s) of §6.4, gain set for the crossover.
+def nyquist_stable_controller(P: control.LTI,
+                              design: NscDesign | None = None) -> control.StateSpace:
+    """Return the 7th-order Nyquist-stable compensator C(s) of §6.4, gain set for the crossover.
 
     Surrogate: reconstructed from the text of O'Brien & O'Brien (2019) §6.4 (Table 2 is not
     available). C = K (s/w4 + 1)(15 Hz zeros)(60 Hz zeros) lead(100 Hz, 2 oct) /
@@ -125,7 +126,18 @@ def nyquist_stable_controller(P, design: NscDesign | None = None) -> control.Sta
 
 
 def paper_sector(number: int) -> Sector:
-    """Sectors 1-3 of O'Brien & O'Brien (2019), §6.6.1, §6.6.2 and §6.7.1.
+    """Return Sector 1, 2 or 3 of O'Brien & O'Brien (2019), §6.6.1, §6.6.2 and §6.7.1.
+
+    Parameters
+    ----------
+    number : int
+        1 (§6.6.1) or 2 (§6.6.2), for the gain-decreasing NDC, or 3 (§6.7.1), for the PLR.
+
+    Returns
+    -------
+    ndclab.nonlinear.architectures.Sector
+        Diagonal sector ``[Kmin, Kmax]`` for the channels [A, B11, ..., B1m, B3] (3 x 3 for
+        Sectors 1 and 2, 6 x 6 for Sector 3), named ``"Sector <number>"``.
 
     Examples
     --------
@@ -146,8 +158,8 @@ def paper_sector(number: int) -> Sector:
     return Sector(np.diag(kmin), np.diag(kmax), name=f"Sector {number}")
 
 
-def surrogate_cas(P, design=None, pole_hz: float = 100.0, pair_hz: float = 18.0,
-                  pair_zeta: float = 0.125) -> control.StateSpace:
+def surrogate_cas(P: control.LTI, design: NscDesign | None = None, pole_hz: float = 100.0,
+                  pair_hz: float = 18.0, pair_zeta: float = 0.125) -> control.StateSpace:
     """Absolutely stable CAS = C W for the surrogate plant (documented choice, not Table 5).
 
     W has unity high-frequency gain, so N11 = C/CAS - 1 = 1/W - 1 vanishes at high frequency
@@ -174,13 +186,19 @@ def surrogate_cas(P, design=None, pole_hz: float = 100.0, pair_hz: float = 18.0,
     ----------
     P : control.StateSpace
         Plant (normally ``voicecoil.surrogate_plant()``), used to set the gain of C.
-    design : loopshape.NscDesign, optional
+    design : NscDesign, optional
         The design of C (default ``NscDesign()``).
     pole_hz : float
         Real pole of W, Hz.
     pair_hz, pair_zeta : float
         Pole pair of W (Hz, damping ratio, 0 < zeta < 1); ``design.zeros_a_hz``,
         ``design.zeta_za`` give the exact cancellation of the 15 Hz zeros.
+
+    Returns
+    -------
+    control.StateSpace
+        CAS = C W, minimal (6 states with the defaults), one input (error), one output
+        (drive).
 
     Examples
     --------

@@ -11,13 +11,15 @@ position sensor of ``sensor_v_per_m`` V/m after the sensor electronics).
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field, replace
+from collections.abc import Iterable
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ndclab.nonlinear import mechanism_kernel as _mk
-from ndclab.nonlinear.loopshape import zpk_hz
+from ndclab.nonlinear.loopfactors import zpk_hz
 
 __all__ = [
     "Mechanism",
@@ -25,15 +27,9 @@ __all__ = [
     "simulate_open_loop",
     "InputDomains",
     "DEFAULT_EPS1_V",
-    "choose_eps1",
-    "identify_at_rms",
-    "DiminishingModels",
-    "fit_diminishing_models",
     "DISTURBANCE_LEVELS_VRMS",
     "disturbance_rms", "disturbance_levels",
     "disturbance",
-    "ModulusShape",
-    "modulus_shape",
 ]
 
 _TWO_PI = 2.0 * np.pi
@@ -44,8 +40,10 @@ _K = _C * _TWO_PI * 0.5
 
 @dataclass(frozen=True)
 class Mechanism:
-    """Surrogate voice-coil mechanism: drive -> saturation -> force -> mass + spring with
-    Dahl friction -> position sensor -> rest of P (sensor lag, helical spring, modes).
+    """Surrogate voice-coil mechanism: the nonlinear plant behind P(s).
+
+    Drive -> saturation -> force -> mass + spring with Dahl friction -> position sensor -> rest
+    of P (sensor lag, helical spring, modes).
 
     Surrogate: reconstructed from the text of O'Brien & O'Brien (2019) §6.3-6.5; the paper's
     Table 1 is not available. With ``friction_n = 0`` the mechanism is exactly linear and its
@@ -84,7 +82,7 @@ class Mechanism:
     Attributes
     ----------
     mass_kg, damping_ns_per_m, spring_n_per_m : float
-        Moving mass, viscous damping (incl. back-EMF) and spring stiffness.
+        Moving mass (kg), viscous damping incl. back-EMF (N·s/m) and spring stiffness (N/m).
     force_per_volt : float
         Drive-to-force constant (N/V).
     sensor_v_per_m : float
@@ -99,8 +97,8 @@ class Mechanism:
         Pre-sliding stiffness sigma0 (N/m).
     u_limit_v : float
         Drive saturation (V); ``np.inf`` removes it.
-    rest_zeros, rest_poles : tuple
-        Rest of P as ``loopshape.zpk_hz`` factors (Hz or (Hz, zeta)), unity DC gain.
+    rest_zeros, rest_poles : tuple of float or (float, float)
+        Rest of P as ``loopfactors.zpk_hz`` factors (Hz or (Hz, zeta)), unity DC gain.
     max_substep_s : float
         Largest integration sub-step (s) of the kernel.
     """
@@ -134,7 +132,14 @@ class Mechanism:
                              f"friction_n={self.friction_n!r}")
 
     def rest_of_plant(self) -> control.StateSpace:
-        """R(s): sensor lag, helical-spring pair and high-frequency modes (unity DC gain)."""
+        """Return R(s): sensor lag, helical-spring pair and high-frequency modes (unity DC gain).
+
+        Returns
+        -------
+        control.StateSpace
+            SISO model of :attr:`rest_zeros` / :attr:`rest_poles`, sensor volts in and out
+            (built once per mechanism).
+        """
         return self._rest
 
     @functools.cached_property
@@ -150,15 +155,45 @@ class Mechanism:
         return control.ss([[0.0, 1.0], [-k / m, -c / m]], [[0.0], [g / m]], [[1.0, 0.0]], 0.0)
 
     def linear_plant(self) -> control.StateSpace:
-        """Friction-free model drive (V) -> sensor (V): the mid-range (U2) plant P(s)."""
+        """Return the friction-free model drive (V) -> sensor (V): the mid-range (U2) plant P(s).
+
+        Returns
+        -------
+        control.StateSpace
+            Mass, damper and spring in series with :meth:`rest_of_plant`; SISO, strictly
+            proper, ``2 + R.nstates`` states.
+        """
         return control.series(self._mass(), self.rest_of_plant())
 
     def presliding_plant(self) -> control.StateSpace:
-        """Small-signal model with friction replaced by its pre-sliding spring sigma0 (U1 limit)."""
+        """Return the small-signal model, friction replaced by its pre-sliding spring sigma0.
+
+        This is the U1 limit of the mechanism: stuck in pre-sliding, the friction acts as an
+        extra spring of stiffness ``presliding_n_per_m``.
+
+        Returns
+        -------
+        control.StateSpace
+            As :meth:`linear_plant`, with spring ``spring_n_per_m + presliding_n_per_m``.
+        """
         return control.series(self._mass(self.presliding_n_per_m), self.rest_of_plant())
 
     def params_array(self, dt: float) -> np.ndarray:
-        """Plain parameter array for the kernel at sample period `dt` (s); see ``_mech_kernel``.
+        """Return the plain parameter array for the kernel at sample period `dt` (s).
+
+        The layout is that of :func:`ndclab.nonlinear.mechanism_kernel.pack_params`: the scalar
+        parameters, the sub-step count, then R(s) discretised (ZOH) at the sub-step.
+
+        Parameters
+        ----------
+        dt : float
+            Sample period (s), positive; it is split into ``ceil(dt / max_substep_s)``
+            integration sub-steps.
+
+        Returns
+        -------
+        numpy.ndarray
+            One-dimensional float array, read by the compiled mechanism kernel.
 
         Examples
         --------
@@ -179,7 +214,14 @@ class Mechanism:
                                np.asarray(Rd.C)[0], float(np.asarray(Rd.D)[0, 0]))
 
     def initial_state(self) -> np.ndarray:
-        """Zero state (at rest, no friction stress): ``[q, v, z, r...]``."""
+        """Return the zero state (at rest, no friction stress): ``[q, v, z, r...]``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Zeros, shape ``(3 + R.nstates,)``: position (V) and velocity (V/s), both scaled
+            by the sensor gain, friction state z, then the states of :meth:`rest_of_plant`.
+        """
         return np.zeros(3 + self.rest_of_plant().nstates)
 
 
@@ -206,10 +248,24 @@ def surrogate_plant() -> control.StateSpace:
     return Mechanism().linear_plant()
 
 
-def simulate_open_loop(mech: Mechanism, u, fs: float) -> np.ndarray:
+def simulate_open_loop(mech: Mechanism, u: ArrayLike, fs: float) -> np.ndarray:
     """Sensor response (V) of `mech` from rest to drive record `u` (V), sampled at `fs` (Hz).
 
     The drive is held over each period (ZOH); ``y[k]`` is measured before ``u[k]`` is applied.
+
+    Parameters
+    ----------
+    mech : Mechanism
+        The mechanism, started at rest (:meth:`Mechanism.initial_state`).
+    u : array_like
+        Drive record (V), one-dimensional, finite, shape ``(n_steps,)``.
+    fs : float
+        Sample rate (Hz), positive.
+
+    Returns
+    -------
+    numpy.ndarray
+        Sensor signal (V), shape ``(n_steps,)``.
 
     Examples
     --------
@@ -232,8 +288,9 @@ def simulate_open_loop(mech: Mechanism, u, fs: float) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- input domains
-#: eps1 (V): ``choose_eps1(Mechanism(), rng=seed)`` gives 0.040-0.041 V for seeds 0-2 (the
-#: drive rms at which the modulus over 5-50 Hz recovers to within 6 dB of the 0.5 Vrms one).
+#: eps1 (V): ``identification.choose_eps1(Mechanism(), rng=seed)`` gives 0.040-0.041 V for seeds
+#: 0-2 (the drive rms at which the modulus over 5-50 Hz recovers to within 6 dB of the 0.5 Vrms
+#: one).
 #: 20 % of the 0.2 V range; the paper's PLR limits (0.003-0.014 V) all lie inside U1.
 DEFAULT_EPS1_V = 0.04
 
@@ -244,7 +301,8 @@ class InputDomains:
     Attributes
     ----------
     eps1 : float
-        Width of U1 (V): below it the mechanism imperfections dominate (see :func:`choose_eps1`).
+        Width of U1 (V): below it the mechanism imperfections dominate (see
+        :func:`ndclab.obrien2019.identification.choose_eps1`).
     act : float
         Actuator limit (V), 0.2 V for the voice coil (B3).
     """
@@ -258,8 +316,19 @@ class InputDomains:
         if not (0.0 < self.eps1 < self.act):
             raise ValueError(f"eps1={self.eps1!r} must satisfy 0 < eps1 < act={self.act!r}")
 
-    def classify(self, u) -> np.ndarray:
-        """Domain index 1, 2 or 3 of each sample of `u` (int8 array of the same shape).
+    def classify(self, u: ArrayLike) -> np.ndarray:
+        """Return the domain index 1, 2 or 3 of each sample of `u` (int8, same shape).
+
+        Parameters
+        ----------
+        u : array_like
+            Actuator input samples (V), finite, any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            int8 array of the shape of `u`: 1 where ``|u| <= eps1``, 3 where ``|u| > act``,
+            2 elsewhere.
 
         Examples
         --------
@@ -274,8 +343,19 @@ class InputDomains:
         out[a > self.act] = 3
         return out
 
-    def fractions(self, u) -> tuple[float, float, float]:
-        """Fractions of the samples of `u` in U1, U2, U3."""
+    def fractions(self, u: ArrayLike) -> tuple[float, float, float]:
+        """Return the fractions of the samples of `u` in U1, U2, U3.
+
+        Parameters
+        ----------
+        u : array_like
+            Actuator input samples (V), finite, not empty, any shape.
+
+        Returns
+        -------
+        tuple of float
+            Fractions (0-1) of the samples in U1, U2 and U3; they sum to 1.
+        """
         c = self.classify(u).ravel()
         if c.size == 0:
             raise ValueError("u must not be empty")
@@ -288,179 +368,6 @@ def _rng(rng) -> np.random.Generator:
     if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
         return np.random.default_rng(int(rng))
     raise TypeError(f"rng must be a numpy Generator or an int seed, got {type(rng).__name__}")
-
-
-def identify_at_rms(mech: Mechanism, rms_v: float, *, rng, fs: float = 5000.0,
-                    duration_s: float = 8.0, nperseg: int | None = None,
-                    saturate: bool = False):
-    """Open-loop white-noise identification of `mech` at drive level `rms_v` (Vrms), as Fig. 7.
-
-    A zero-mean Gaussian drive (independent samples, rms `rms_v`, held over each period) is
-    applied from rest; the H1 estimate comes from ``ndclab.linear.frf.estimate_frf``. The paper
-    identified up to 0.6 Vrms, three times the 0.2 V limit, which §6.1 says is "set in
-    software" on the control signal: the test signal did not pass through it. The saturation is
-    therefore removed unless ``saturate=True``.
-
-    Parameters
-    ----------
-    mech : Mechanism
-    rms_v : float
-        Drive rms (V), positive.
-    rng : numpy.random.Generator or int
-        Random source (an int is a seed).
-    fs : float
-        Sample rate (Hz), 5 kHz by default (the rate of :mod:`ndclab.nonlinear.ndcsim`).
-    duration_s : float
-        Record length (s).
-    nperseg : int, optional
-        Welch segment; default ``fs/2`` samples (2 Hz resolution).
-    saturate : bool
-        Keep the ``u_limit_v`` saturation in the identification path.
-
-    Returns
-    -------
-    ndclab.linear.frf.FrfEstimate
-
-    Examples
-    --------
-    >>> est = identify_at_rms(Mechanism(), 0.5, rng=1, duration_s=2.0)
-    >>> i = np.argmin(abs(est.freq_hz - 20.0))
-    >>> P20 = abs(surrogate_plant()(2j * np.pi * est.freq_hz[i]))
-    >>> bool(abs(20 * np.log10(abs(est.H[i]) / P20)) < 1.5)
-    True
-    """
-    from ndclab.linear.frf import estimate_frf
-
-    if not isinstance(mech, Mechanism):
-        raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
-    if not (np.isfinite(rms_v) and rms_v > 0):
-        raise ValueError(f"{rms_v=} must be positive")
-    if not (np.isfinite(fs) and fs > 0):
-        raise ValueError(f"{fs=} must be positive")
-    if not (np.isfinite(duration_s) and duration_s > 0):
-        raise ValueError(f"{duration_s=} must be positive")
-    gen = _rng(rng)
-    n = int(round(duration_s * fs))
-    seg = min(n, int(round(fs / 2))) if nperseg is None else int(nperseg)
-    m = mech if saturate else replace(mech, u_limit_v=np.inf)
-    u = float(rms_v) * gen.standard_normal(n)
-    y = simulate_open_loop(m, u, fs)
-    return estimate_frf(u, y, fs, nperseg=seg)
-
-
-def _band_db(est, f_band) -> float:
-    k = (est.freq_hz >= f_band[0]) & (est.freq_hz <= f_band[1])
-    return float(np.mean(20.0 * np.log10(np.abs(est.H[k]))))
-
-
-def _check_band(f_band) -> tuple[float, float]:
-    lo, hi = (float(v) for v in f_band)
-    if not (0 < lo < hi and np.isfinite(hi)):
-        raise ValueError(f"{f_band=} must be (f_lo, f_hi) with 0 < f_lo < f_hi")
-    return lo, hi
-
-
-def choose_eps1(mech: Mechanism, *, rng, tol_db: float = 6.0,
-                rms_grid: tuple = (0.01, 0.02, 0.05, 0.1, 0.2), ref_rms: float = 0.5,
-                f_band: tuple = (5.0, 50.0), fs: float = 5000.0, duration_s: float = 8.0) -> float:
-    """Width eps1 of U1: the drive rms at which the identified modulus recovers to `tol_db`.
-
-    The mean dB modulus over `f_band` (the control band) is measured at each rms of `rms_grid`
-    and at the mid-range `ref_rms`; eps1 is where the deficit crosses `tol_db`, interpolated
-    linearly in (log rms, dB). With the defaults this gives :data:`DEFAULT_EPS1_V`.
-
-    Examples
-    --------
-    >>> e = choose_eps1(Mechanism(), rng=0, rms_grid=(0.02, 0.05, 0.1), duration_s=4.0)
-    >>> bool(0.03 < e < 0.06)
-    True
-    """
-    if not (np.isfinite(tol_db) and tol_db > 0):
-        raise ValueError(f"{tol_db=} must be positive")
-    grid = np.sort(np.asarray(rms_grid, dtype=float))
-    if grid.size < 2 or np.any(~(grid > 0)):
-        raise ValueError(f"{rms_grid=} must hold at least two positive rms values")
-    band = _check_band(f_band)
-    gen = _rng(rng)
-    ref = _band_db(identify_at_rms(mech, ref_rms, rng=gen, fs=fs, duration_s=duration_s), band)
-    deficit = np.array([ref - _band_db(identify_at_rms(mech, r, rng=gen, fs=fs,
-                                                       duration_s=duration_s), band)
-                        for r in grid])
-    idx = np.nonzero((deficit[:-1] > tol_db) & (deficit[1:] <= tol_db))[0]
-    if idx.size == 0:
-        raise ValueError(f"deficit {np.round(deficit, 2)} dB never crosses {tol_db=} "
-                         f"on {rms_grid=}")
-    i = int(idx[-1])
-    t = (deficit[i] - tol_db) / (deficit[i] - deficit[i + 1])
-    return float(np.exp(np.log(grid[i]) + t * np.log(grid[i + 1] / grid[i])))
-
-
-@dataclass(frozen=True, eq=False)
-class DiminishingModels:
-    """U1 plant models P1..Pm of diminishing low-frequency modulus (for PLR, §4.3 and §6.7).
-
-    Each Pi is ``g_i * P`` (P the linear model), g_i fitted in the least-squares sense to the
-    log modulus of a white-noise identification at ``rms_v[i]`` over ``f_band``: the paper
-    reports that in this range "the imperfections of the plant primarily affect a gain shift"
-    (§6.5). Residuals are kept so that the fit quality can be checked. ``ndclab.linear.frf.fit_tf``
-    (a polynomial Sanathanan-Koerner fit) is not used: a 9-pole polynomial fit of noisy,
-    nonlinear data is ill-conditioned, and a gain-shifted P keeps the N1i of PLR simple.
-
-    Attributes
-    ----------
-    rms_v : tuple of float
-        Identification levels, decreasing.
-    gain_db : tuple of float
-        Fitted 20 log10 g_i (decreasing).
-    residual_db : tuple of float
-        RMS dB misfit over the band of each fit.
-    models : tuple of control.StateSpace
-        ``g_i * P``.
-    estimates : tuple of FrfEstimate
-        The identifications (usable directly as frequency-response data).
-    f_band : tuple of float
-    """
-
-    rms_v: tuple
-    gain_db: tuple
-    residual_db: tuple
-    models: tuple
-    estimates: tuple
-    f_band: tuple
-
-
-def fit_diminishing_models(mech: Mechanism, *, rng, rms_v: tuple = (0.2, 0.1, 0.05, 0.02),
-                           f_band: tuple = (5.0, 50.0), fs: float = 5000.0,
-                           duration_s: float = 8.0) -> DiminishingModels:
-    """Identify `mech` at each of `rms_v` and fit gain-shifted copies of P (see
-    :class:`DiminishingModels`).
-
-    Examples
-    --------
-    >>> dm = fit_diminishing_models(Mechanism(), rng=0, rms_v=(0.1, 0.02), duration_s=2.0)
-    >>> dm.gain_db[0] > dm.gain_db[1], len(dm.models)
-    (True, 2)
-    """
-    levels = tuple(float(r) for r in rms_v)
-    if not levels or any(not (r > 0) for r in levels):
-        raise ValueError(f"{rms_v=} must be positive rms values")
-    if any(a <= b for a, b in zip(levels[:-1], levels[1:], strict=False)):
-        raise ValueError(f"{rms_v=} must be strictly decreasing")
-    band = _check_band(f_band)
-    gen = _rng(rng)
-    P = mech.linear_plant()
-    gains, res, models, ests = [], [], [], []
-    for r in levels:
-        est = identify_at_rms(mech, r, rng=gen, fs=fs, duration_s=duration_s)
-        k = (est.freq_hz >= band[0]) & (est.freq_hz <= band[1])
-        err = 20 * np.log10(np.abs(est.H[k])) - 20 * np.log10(
-            np.abs(np.asarray(P(2j * np.pi * est.freq_hz[k])).ravel()))
-        g = float(np.mean(err))
-        gains.append(g)
-        res.append(float(np.sqrt(np.mean((err - g) ** 2))))
-        models.append(P * (10 ** (g / 20)))
-        ests.append(est)
-    return DiminishingModels(levels, tuple(gains), tuple(res), tuple(models), tuple(ests), band)
 
 
 # ----------------------------------------------------------------------------- disturbances
@@ -479,6 +386,18 @@ def disturbance_rms(level: int, fs: float = _FS_REF) -> float:
 
     The level fixes the power spectral density, so the rms scales as ``sqrt(fs / 5 kHz)``.
 
+    Parameters
+    ----------
+    level : int
+        Disturbance level 0-4 of §6.1 (see :data:`DISTURBANCE_LEVELS_VRMS`).
+    fs : float
+        Sample rate (Hz), positive; 5 kHz gives the tabulated rms.
+
+    Returns
+    -------
+    float
+        Standard deviation (V) of the white driver-input disturbance.
+
     Examples
     --------
     >>> disturbance_rms(3), round(disturbance_rms(3, fs=1250.0), 3)
@@ -493,8 +412,21 @@ def disturbance_rms(level: int, fs: float = _FS_REF) -> float:
     return float(DISTURBANCE_LEVELS_VRMS[int(level)] * np.sqrt(fs / _FS_REF))
 
 
-def disturbance_levels(levels=(0, 1, 2, 3, 4), fs: float = _FS_REF) -> dict[int, float]:
-    """``{level: rms}`` of the disturbance levels at `fs`, for ``ndcsim.simulate_batch``.
+def disturbance_levels(levels: Iterable[int] = (0, 1, 2, 3, 4),
+                       fs: float = _FS_REF) -> dict[int, float]:
+    """Return ``{level: rms}`` of the disturbance levels at `fs`, for ``ndcsim.simulate_batch``.
+
+    Parameters
+    ----------
+    levels : iterable of int
+        Disturbance levels 0-4 of §6.1, in the order wanted.
+    fs : float
+        Sample rate (Hz), positive.
+
+    Returns
+    -------
+    dict of int to float
+        Driver-input rms (V) of each level at `fs` (:func:`disturbance_rms`).
 
     Examples
     --------
@@ -504,8 +436,24 @@ def disturbance_levels(levels=(0, 1, 2, 3, 4), fs: float = _FS_REF) -> dict[int,
     return {int(lev): disturbance_rms(lev, fs) for lev in levels}
 
 
-def disturbance(level: int, n: int, fs: float, rng) -> np.ndarray:
-    """Zero-mean Gaussian disturbance record (V) of `level`, `n` samples at `fs`, shape (n,).
+def disturbance(level: int, n: int, fs: float, rng: np.random.Generator | int) -> np.ndarray:
+    """Return a zero-mean Gaussian disturbance record (V) of `level`, `n` samples at `fs`.
+
+    Parameters
+    ----------
+    level : int
+        Disturbance level 0-4 of §6.1.
+    n : int
+        Number of samples, non-negative.
+    fs : float
+        Sample rate (Hz), positive; it sets the rms (:func:`disturbance_rms`).
+    rng : numpy.random.Generator or int
+        Random source (an int is a seed).
+
+    Returns
+    -------
+    numpy.ndarray
+        White disturbance at the driver input (V), shape ``(n,)``.
 
     Examples
     --------
@@ -517,88 +465,3 @@ def disturbance(level: int, n: int, fs: float, rng) -> np.ndarray:
         raise ValueError(f"{n=} must be a non-negative int")
     sigma = disturbance_rms(level, fs)
     return sigma * _rng(rng).standard_normal(int(n))
-
-
-# ----------------------------------------------------------------------------- Fig. 7 shapes
-@dataclass(frozen=True)
-class ModulusShape:
-    """Shape measures of one identified modulus against a reference (the §6.5 / Fig. 7 claims).
-
-    Attributes
-    ----------
-    deficit_db : float
-        Mean over `deficit_band` of ``20 log10 |ref| - 20 log10 |H|`` (positive: H is lower).
-    deficit_se_db : float
-        Standard error of `deficit_db` from the estimator's random error: the per-bin dB error
-        ``(20 / ln 10) * relative_std`` (Bendat & Piersol eq. 9.90), rms over the band, divided
-        by sqrt(bins) (bins treated as independent).
-    slope_db_per_oct : float
-        Least-squares slope of ``20 log10 |H|`` against ``log2 f`` over `slope_band`.
-    hf_deficit_db : float
-        As `deficit_db`, over `hf_band` (above the band where imperfections act).
-    deficit_band, slope_band, hf_band : tuple of float
-        The bands (Hz).
-    """
-
-    deficit_db: float
-    deficit_se_db: float
-    slope_db_per_oct: float
-    hf_deficit_db: float
-    deficit_band: tuple
-    slope_band: tuple
-    hf_band: tuple
-
-
-def _ref_db(reference, est, k) -> np.ndarray:
-    from ndclab.linear.frf import FrfEstimate
-
-    if isinstance(reference, FrfEstimate):
-        if reference.freq_hz.shape != est.freq_hz.shape or not np.allclose(
-                reference.freq_hz, est.freq_hz, rtol=1e-12, atol=0.0):
-            raise ValueError("reference FrfEstimate must share the frequency grid of est")
-        return 20.0 * np.log10(np.abs(reference.H[k]))
-    if isinstance(reference, control.LTI):
-        return 20.0 * np.log10(np.abs(np.asarray(
-            reference(2j * np.pi * est.freq_hz[k])).ravel()))
-    raise TypeError(f"reference must be an FrfEstimate or a python-control LTI system, "
-                    f"got {type(reference).__name__}")
-
-
-def modulus_shape(est, reference, *, deficit_band: tuple = (16.0, 24.0),
-                  slope_band: tuple = (10.0, 50.0),
-                  hf_band: tuple = (300.0, 600.0)) -> ModulusShape:
-    """Deficit, slope and high-frequency deficit of identification `est` against `reference`.
-
-    `reference` is the linear model P (a python-control system) or another
-    :class:`ndclab.linear.frf.FrfEstimate` on the same frequency grid (e.g. the mid-range one).
-    The default bands are those used to tune :class:`Mechanism`.
-
-    Examples
-    --------
-    >>> est = identify_at_rms(Mechanism(friction_n=0.0, breakaway_n=0.0), 0.1, rng=0,
-    ...                       duration_s=2.0)
-    >>> sh = modulus_shape(est, surrogate_plant())
-    >>> bool(abs(sh.deficit_db) < 3 * sh.deficit_se_db + 0.2), round(sh.slope_db_per_oct)
-    (True, -8)
-    """
-    from ndclab.linear.frf import FrfEstimate
-
-    if not isinstance(est, FrfEstimate):
-        raise TypeError(f"est must be an FrfEstimate, got {type(est).__name__}")
-    if est.H.ndim != 1:
-        raise ValueError(f"est must be single-output, got H.shape={est.H.shape}")
-    bands = [_check_band(b) for b in (deficit_band, slope_band, hf_band)]
-    sel = []
-    for b in bands:
-        k = (est.freq_hz >= b[0]) & (est.freq_hz <= b[1])
-        if np.count_nonzero(k) < 2:
-            raise ValueError(f"band {b} holds fewer than two frequencies of est")
-        sel.append(k)
-    mag = 20.0 * np.log10(np.abs(est.H))
-    d_k = _ref_db(reference, est, sel[0]) - mag[sel[0]]
-    hf_k = _ref_db(reference, est, sel[2]) - mag[sel[2]]
-    se_bin = 20.0 / np.log(10.0) * est.relative_std()[sel[0]]
-    se = float(np.sqrt(np.sum(se_bin ** 2)) / se_bin.size)
-    slope = float(np.polyfit(np.log2(est.freq_hz[sel[1]]), mag[sel[1]], 1)[0])
-    return ModulusShape(float(np.mean(d_k)), se, slope, float(np.mean(hf_k)),
-                        *(tuple(b) for b in bands))

@@ -8,20 +8,19 @@ from ndclab.rig import (  # noqa: F401
     ecp205,
     hardware,
     plots,
+    reference_loop,
     run,
     signals,
     trajectory,
     units,
     zoh,
 )
-from ndclab.rig.apparatus import (
-    Rig,
-    simulate_python_control,
-)
+from ndclab.rig.apparatus import Rig
 from ndclab.rig.controllers import (
     PID,
     Callback,
     CompiledController,
+    Controller,
     GeneralForm,
     OpenLoop,
     StateFeedback,
@@ -59,6 +58,7 @@ from ndclab.rig.plots import (
     plot_time,
     plot_trajectory,
 )
+from ndclab.rig.reference_loop import simulate_python_control
 from ndclab.rig.run import (
     CSV_COLUMNS,
     CSV_MAGIC,
@@ -95,6 +95,7 @@ __all__ = [
     "ecp205",
     "hardware",
     "plots",
+    "reference_loop",
     "run",
     "trajectory",
     "units",
@@ -102,6 +103,7 @@ __all__ = [
     "Rig",
     "simulate_python_control",
     "CompiledController",
+    "Controller",
     "PID",
     "GeneralForm",
     "StateFeedback",

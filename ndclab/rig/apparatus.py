@@ -8,12 +8,12 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields, replace
 
-import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ndclab.rig import _kernels
-from ndclab.rig.controllers import Callback, CompiledController
-from ndclab.rig.ecp205 import KC, KE, KS, PlantParams, manual_plant, plant_ss
+from ndclab.rig.controllers import Callback, CompiledController, Controller
+from ndclab.rig.ecp205 import KC, KE, KS, PlantParams, manual_plant
 from ndclab.rig.hardware import (
     DISTURBANCE_NM_PER_V,
     Disturbance,
@@ -28,23 +28,7 @@ from ndclab.rig.zoh import loop_radius, zoh_plant
 
 __all__ = [
     "Rig",
-    "simulate_python_control",
 ]
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
 
 
 @dataclass(frozen=True)
@@ -123,12 +107,22 @@ class Rig:
         """Controller sampling period ``Ts * servo_multiple`` (s)."""
         return self.Ts * self.servo_multiple
 
-    def drive_torque_nm(self, control_v) -> np.ndarray:
-        """Torque (N·m) the drive applies on disk 1 for logged efforts `control_v` (V).
+    def drive_torque_nm(self, control_v: ArrayLike) -> np.ndarray:
+        """Return the torque (N·m) the drive applies on disk 1 for logged efforts `control_v` (V).
 
         The A.1i gain chain, ``khw / (ke ks kc)`` N·m per volt of this apparatus, clipped at
         ``imperfections.drive_torque_limit_nm`` as the kernel does (before the amplifier lag,
         which is not applied here).
+
+        Parameters
+        ----------
+        control_v : ArrayLike
+            Control efforts (DAC volts) as logged in ``Run.control_v``, any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            Drive torques (N·m), float array of the shape of `control_v`.
 
         Examples
         --------
@@ -141,11 +135,27 @@ class Rig:
         lim = self.imperfections.drive_torque_limit_nm
         return torque if lim is None else np.clip(torque, -lim, lim)
 
-    def check_stability(self, controller: object) -> bool:
-        """True if the sampled loop with the nominal linear model is stable; warns otherwise.
+    def check_stability(self, controller: Controller | Callback) -> bool:
+        """Check that the sampled loop with the nominal linear model is stable; warn otherwise.
 
         The plant is the manual's model at this rig's inertia (no unit spread, no friction,
         no amplifier lag), ZOH-sampled at `Ts_control`, plus the computation delay if on.
+
+        Parameters
+        ----------
+        controller : Controller or Callback
+            The controller to check; a `Callback` is not checked (its law is unknown).
+
+        Returns
+        -------
+        bool
+            True if the spectral radius of the sampled loop is <= 1 (or the controller is
+            open-loop or a `Callback`); False, after an `UnstableDesignWarning`, otherwise.
+
+        Raises
+        ------
+        TypeError
+            If `controller` is neither a `Controller` nor a `Callback`.
         """
         if isinstance(controller, Callback):
             return True
@@ -168,7 +178,7 @@ class Rig:
 
     def run(
         self,
-        controller: object,
+        controller: Controller | Callback,
         trajectory: Trajectory,
         *,
         duration_s: float | None = None,
@@ -176,14 +186,37 @@ class Rig:
         sample_every: int = 1,
         initial_counts: Sequence[float] | None = None,
         clamp: Sequence[int] = (),
-        rng: np.random.Generator | None = None,
     ) -> Run:
         """Run one experiment and return its data (truncated at an abort).
 
         `controller` is a PID, GeneralForm, StateFeedback, OpenLoop or Callback;
         `initial_counts` sets initial disk positions; `clamp` holds disks fixed (e.g. for
-        the §6.1i free-response identification). `rng` is accepted for future noise models
-        and is unused: the rig is deterministic.
+        the §6.1i free-response identification). The rig is deterministic.
+        An unstable design warns (`check_stability`) but still runs.
+
+        Parameters
+        ----------
+        controller : Controller or Callback
+            The control law, compiled at `Ts_control` (a `Callback` runs in a Python loop).
+        trajectory : Trajectory
+            The reference (counts), sampled every servo period `Ts`.
+        duration_s : float or None
+            Length of the experiment (s); None uses ``trajectory.duration_s``.
+        disturbance : Disturbance or None
+            Disturbance drive input (volts into the disturbance amplifier) on one disk; None
+            for none.
+        sample_every : int
+            Keep every `sample_every`-th servo sample in the returned `Run` (>= 1).
+        initial_counts : sequence of float or None
+            Initial position (counts) of each of the `n_disks` disks; None starts at rest at 0.
+        clamp : sequence of int
+            Disks (1-based) held fixed for the whole run; their friction is switched off.
+
+        Returns
+        -------
+        Run
+            The logged signals; if a safety limit tripped, truncated at the abort, whose
+            details are in ``Run.abort``.
         """
         self.check_stability(controller)
         setup = _Setup.make(self, trajectory, duration_s, disturbance, sample_every,
@@ -195,18 +228,56 @@ class Rig:
 
     def run_batch(
         self,
-        items: Sequence[object],
+        items: Sequence[Controller] | Sequence[PlantParams],
         trajectory: Trajectory,
         *,
-        controller: object | None = None,
+        controller: Controller | None = None,
         duration_s: float | None = None,
         disturbance: Disturbance | None = None,
         sample_every: int = 1,
         initial_counts: Sequence[float] | None = None,
         clamp: Sequence[int] = (),
     ) -> list[Run]:
-        """Many experiments in one numba call: `items` are controllers, or PlantParams run
-        with the one `controller`. Returns one Run per item, in order.
+        """Run many experiments in one numba call, spread over the CPU cores.
+
+        `items` are controllers, or PlantParams run with the one `controller`. Returns one
+        Run per item, in order. The other arguments are shared by every run, as in `run`.
+
+        Parameters
+        ----------
+        items : sequence of Controller, or sequence of PlantParams
+            Either the controllers to run on this rig (no `Callback`), or the parameter sets
+            of apparatus of this rig's `config` (e.g. from `draw_unit`) to run with
+            `controller`; must not be empty.
+        trajectory : Trajectory
+            The reference (counts), sampled every servo period `Ts`.
+        controller : Controller or None
+            The one controller of a batch of PlantParams; None (the default) when `items`
+            are controllers.
+        duration_s : float or None
+            Length of each experiment (s); None uses ``trajectory.duration_s``.
+        disturbance : Disturbance or None
+            Disturbance drive input (volts into the disturbance amplifier) on one disk; None
+            for none.
+        sample_every : int
+            Keep every `sample_every`-th servo sample in the returned runs (>= 1).
+        initial_counts : sequence of float or None
+            Initial position (counts) of each of the `n_disks` disks; None starts at rest at 0.
+        clamp : sequence of int
+            Disks (1-based) held fixed for the whole run; their friction is switched off.
+
+        Returns
+        -------
+        list of Run
+            One `Run` per item, in the order of `items`, each truncated at its own abort.
+
+        Raises
+        ------
+        ValueError
+            If `items` is empty, mixes controllers and PlantParams, has PlantParams of another
+            config or without `controller`, or has controllers with `controller` given.
+        TypeError
+            If an item is a `Callback` (it cannot run in a batch).
         """
         items = list(items)
         if not items:
@@ -235,17 +306,16 @@ class Rig:
 
 
 def _compile(controller: object, Ts: float, n_disks: int) -> CompiledController:
-    compile_ = getattr(controller, "compile", None)
-    if compile_ is None:
+    if not isinstance(controller, Controller):
         raise TypeError(
             f"controller={controller!r} must be a PID, GeneralForm, StateFeedback, OpenLoop "
             "or Callback"
         )
-    return compile_(Ts, n_disks)
+    return controller.compile(Ts, n_disks)
 
 
 @functools.lru_cache(maxsize=256)
-def _nominal_radius(controller: object, config: int, inertia: str, Ts: float,
+def _nominal_radius(controller: Controller, config: int, inertia: str, Ts: float,
                     delay: bool, weights: tuple = ()) -> float:
     cc = _compile(controller, Ts, config)
     if cc.open_loop:
@@ -269,39 +339,6 @@ def _mount(params: PlantParams, weights: tuple) -> PlantParams:
     for disk, n, radius in weights:
         params = params.with_weights(disk, n, radius)
     return params
-
-
-def simulate_python_control(rig: Rig, controller: object, trajectory: Trajectory,
-                            duration_s: float | None = None) -> np.ndarray:
-    """Reference: the same ideal sampled loop through python-control.
-
-    The plant is ``control.c2d(plant_ss(rig.params), Ts, 'zoh')``, the controller its
-    discrete `StateSpace`, joined by ``control.interconnect`` and simulated with
-    ``control.input_output_response``. Returns ``(n_disks + 1, n)``: positions and effort.
-    """
-    imp = rig.imperfections
-    if imp != Imperfections.ideal() or rig.servo_multiple != 1:
-        raise ValueError("simulate_python_control needs Imperfections.ideal() and servo_multiple=1")
-    n = rig.params.n_disks
-    Ts = rig.Ts
-    cc = _compile(controller, Ts, n)
-    P = control.c2d(plant_ss(rig.params), Ts, method="zoh")
-    P = control.ss(P.A, P.B, P.C, P.D, Ts, inputs=["u"], outputs=[f"y{i + 1}" for i in range(n)])
-    nc = cc.Ac.shape[0]
-    cols = list(range(n + 1))
-    names = ["r"] + [f"y{i + 1}" for i in range(n)]
-    if nc:
-        C = control.ss(cc.Ac, cc.Bc[:, cols], cc.Cc.reshape(1, nc), cc.Dc[cols].reshape(1, -1),
-                       Ts, inputs=names, outputs=["u"])
-    else:
-        C = control.ss([], [], [], cc.Dc[cols].reshape(1, -1), Ts, inputs=names, outputs=["u"])
-    loop = control.interconnect([P, C], inplist=["r"], outlist=P.output_labels + ["u"])
-    T = trajectory.duration_s if duration_s is None else duration_s
-    t = np.arange(int(round(T / Ts))) * Ts
-    r = trajectory.sample(t)
-    resp = control.input_output_response(loop, t, r)
-    return np.asarray(resp.outputs)
-
 
 
 @dataclass(frozen=True)
@@ -390,7 +427,7 @@ class _KernelArgs:
     limits: np.ndarray  # (4,) saturation ticks, speed, deflection, drive torque limit
 
     def astuple(self) -> tuple:
-        """The fields in the kernel's positional order (no copies)."""
+        """Return the fields in the kernel's positional order (no copies)."""
         return tuple(getattr(self, f.name) for f in fields(self))
 
 

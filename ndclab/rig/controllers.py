@@ -5,12 +5,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "CompiledController",
+    "Controller",
     "PID",
     "GeneralForm",
     "StateFeedback",
@@ -82,7 +85,21 @@ class CompiledController:
     open_loop: bool = False
 
     def initial_state(self, y0: np.ndarray) -> np.ndarray:
-        """Controller state at rest with encoder readings `y0` (shape ``(3,)``)."""
+        """Return the controller state at rest with encoder readings `y0` (shape ``(3,)``).
+
+        States listed in `y_states` start at the reading of their encoder (so the first
+        backward difference is zero); all other states start at zero.
+
+        Parameters
+        ----------
+        y0 : numpy.ndarray
+            Initial readings of encoders 1, 2, 3 (counts), shape ``(3,)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The initial controller state ``xc[0]``, shape ``(nc,)``.
+        """
         xc = np.zeros(self.Ac.shape[0])
         for i, e in enumerate(self.y_states):
             if e > 0:
@@ -90,11 +107,58 @@ class CompiledController:
         return xc
 
     def to_ss(self, Ts: float) -> control.StateSpace:
-        """The controller as a discrete python-control `StateSpace` (inputs r, y1, y2, y3)."""
+        """Return the controller as a discrete python-control `StateSpace` (inputs r, y1, y2, y3).
+
+        Parameters
+        ----------
+        Ts : float
+            Sampling period (s) given to the `StateSpace`.
+
+        Returns
+        -------
+        control.StateSpace
+            Discrete system with four inputs ``(r, y1, y2, y3)`` (counts) and one output, the
+            control effort; a static gain (no states) when ``nc == 0``.
+        """
         nc = self.Ac.shape[0]
         if nc == 0:
             return control.ss([], [], [], self.Dc.reshape(1, 4), Ts)
         return control.ss(self.Ac, self.Bc, self.Cc.reshape(1, nc), self.Dc.reshape(1, 4), Ts)
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the rig needs of a linear controller: a `compile` method giving kernel arrays.
+
+    `PID`, `GeneralForm`, `StateFeedback` and `OpenLoop` satisfy it, and so does any object
+    with a ``compile(Ts, n_disks)`` method returning a `CompiledController`. `Callback` does
+    not: the rig runs it in a Python loop instead. ``isinstance(obj, Controller)`` only checks
+    that a `compile` attribute exists and is not None, not its signature.
+
+    Examples
+    --------
+    >>> isinstance(PID(kp=0.1), Controller)
+    True
+    >>> isinstance(Callback(lambda t, r, y: 0.0), Controller)
+    False
+    """
+
+    def compile(self, Ts: float, n_disks: int) -> CompiledController:
+        """Compile to plain arrays for the rig kernel.
+
+        Parameters
+        ----------
+        Ts : float
+            Controller sampling period (s) of the rig (``Rig.Ts_control``).
+        n_disks : int
+            Number of disks of the plant (1, 2 or 3).
+
+        Returns
+        -------
+        CompiledController
+            The discrete controller as arrays.
+        """
+        ...
 
 
 @dataclass(frozen=True)
@@ -139,7 +203,21 @@ class PID:
         object.__setattr__(self, "encoder", _check_encoder(self.encoder))
 
     def compile(self, Ts: float, n_disks: int = 3) -> CompiledController:
-        """Plain arrays for the kernel at sampling period `Ts` (s)."""
+        """Compile to plain arrays for the kernel at sampling period `Ts` (s).
+
+        Parameters
+        ----------
+        Ts : float
+            Controller sampling period (s); must match the controller's own `Ts` if set.
+        n_disks : int
+            Number of disks of the plant (1, 2 or 3); unused (the law reads only `encoder`).
+
+        Returns
+        -------
+        CompiledController
+            Two states: the error sum and the previous error (``"forward"``) or the previous
+            output (``"return"``).
+        """
         Ts = _resolve_ts(self.Ts, Ts)
         w = np.zeros(4)
         w[0], w[self.encoder] = 1.0, -1.0  # e = r - y
@@ -212,7 +290,20 @@ class GeneralForm:
         object.__setattr__(self, "encoder", _check_encoder(self.encoder))
 
     def compile(self, Ts: float, n_disks: int = 3) -> CompiledController:
-        """Transposed direct form II of ``u = (T r - S y) / R`` for the kernel."""
+        """Compile to the transposed direct form II of ``u = (T r - S y) / R`` for the kernel.
+
+        Parameters
+        ----------
+        Ts : float
+            Controller sampling period (s); must match the controller's own `Ts` if set.
+        n_disks : int
+            Number of disks of the plant (1, 2 or 3); unused (the law reads only `encoder`).
+
+        Returns
+        -------
+        CompiledController
+            ``max(len(R), len(S), len(T)) - 1`` states; coefficients normalized by ``r0``.
+        """
         _resolve_ts(self.Ts, Ts)
         L = max(len(self.R), len(self.S), len(self.T))
         a, s, t = (np.pad(np.array(p), (0, L - len(p))) for p in (self.R, self.S, self.T))
@@ -269,7 +360,22 @@ class StateFeedback:
         object.__setattr__(self, "Ts", _check_ts(self.Ts))
 
     def compile(self, Ts: float, n_disks: int = 3) -> CompiledController:
-        """Controller states hold the previous encoder readings of the disks present."""
+        """Compile to kernel arrays; the controller states hold the previous encoder readings.
+
+        One state per disk present, so the rates are backward differences of the encoders.
+
+        Parameters
+        ----------
+        Ts : float
+            Controller sampling period (s); must match the controller's own `Ts` if set.
+        n_disks : int
+            Number of disks of the plant (1, 2 or 3); must equal ``len(K) // 2``.
+
+        Returns
+        -------
+        CompiledController
+            `n_disks` states, the previous readings of encoders 1..`n_disks`.
+        """
         Ts = _resolve_ts(self.Ts, Ts)
         n = len(self.K) // 2
         if n != n_disks:
@@ -311,7 +417,20 @@ class OpenLoop:
         object.__setattr__(self, "gain", _real(self.gain, "gain"))
 
     def compile(self, Ts: float, n_disks: int = 3) -> CompiledController:
-        """U = gain * r (converted from volts when `volts`)."""
+        """Compile ``u = gain * r`` (converted from volts when `volts`) for the kernel.
+
+        Parameters
+        ----------
+        Ts : float
+            Controller sampling period (s); only checked to be positive.
+        n_disks : int
+            Number of disks of the plant (1, 2 or 3); unused.
+
+        Returns
+        -------
+        CompiledController
+            A static gain on `r` (no states), flagged `open_loop`.
+        """
         from ndclab.rig.ecp205 import KC, KS
 
         _resolve_ts(None, Ts)
@@ -348,12 +467,30 @@ class Callback:
 
 
 def general_form_from_continuous(
-    S_s: object, R_s: object, T_s: object, Ts: float, method: str = "tustin", encoder: int = 1
+    S_s: ArrayLike, R_s: ArrayLike, T_s: ArrayLike, Ts: float, method: str = "tustin",
+    encoder: int = 1,
 ) -> GeneralForm:
     """Discretize ``R(s) u = T(s) r - S(s) y`` like A.3i's ``c2dm(S, R, ts, 'tustin')``.
 
     Polynomials are in descending powers of `s`. Returns the `GeneralForm` with coefficients
     in ascending powers of ``z^-1`` sharing the discretized ``R``.
+
+    Parameters
+    ----------
+    S_s, R_s, T_s : ArrayLike
+        Coefficients of ``S(s)``, ``R(s)`` and ``T(s)`` in descending powers of `s` (leading
+        zeros are dropped); ``S/R`` and ``T/R`` must be proper, ``R`` of order <= 7.
+    Ts : float
+        Sampling period (s), positive.
+    method : str
+        Discretization; only ``"tustin"`` (bilinear, no prewarping) is supported.
+    encoder : int
+        Feedback encoder (1, 2 or 3) of the returned controller.
+
+    Returns
+    -------
+    GeneralForm
+        The discrete controller, normalized so that ``R[0] == 1``, with ``Ts`` set to `Ts`.
 
     Examples
     --------

@@ -49,6 +49,11 @@ _JD_UPPER = 0.0019
 def khw_nominal() -> float:
     """Nominal hardware gain ``khw = kc * kaktkp * ke * ks`` (N·m·counts/rad per unit effort).
 
+    Returns
+    -------
+    float
+        The A.1i gain chain, about 17.41 (the manual's models use `KHW_MANUAL` = 17.4).
+
     Examples
     --------
     >>> round(khw_nominal(), 2)
@@ -120,7 +125,23 @@ class PlantParams:
         return np.array([self.J1, self.J2, self.J3])
 
     def with_weights(self, disk: int, n: int, radius_m: float) -> PlantParams:
-        """These parameters with `n` more brass weights on `disk` at `radius_m` (§6.1i step 5).
+        """Return these parameters with `n` more brass weights on `disk` at `radius_m` (§6.1i).
+
+        §6.1i step 5. The weights' inertia `brass_weight_inertia` is added to ``J<disk>``.
+
+        Parameters
+        ----------
+        disk : int
+            Disk (1..`n_disks`) that carries the weights.
+        n : int
+            Number of weights added, >= 0.
+        radius_m : float
+            Distance (m) of the weights' centres from the shaft axis, >= 0.
+
+        Returns
+        -------
+        PlantParams
+            A copy with the larger inertia; the other parameters are unchanged.
 
         Examples
         --------
@@ -141,6 +162,18 @@ def brass_weight_inertia(n: int, radius_m: float) -> float:
 
     Each weight is a 500 g cylinder of 5.0 cm diameter: ``m R^2 + m r^2 / 2``.
 
+    Parameters
+    ----------
+    n : int
+        Number of weights, >= 0.
+    radius_m : float
+        Distance ``R`` (m) of their centres from the shaft axis, >= 0.
+
+    Returns
+    -------
+    float
+        The inertia (kg·m²).
+
     Examples
     --------
     >>> round(brass_weight_inertia(4, 0.09), 6)  # §6.1i: J_w = 0.016825 (exact)
@@ -159,11 +192,23 @@ def brass_weight_inertia(n: int, radius_m: float) -> float:
 
 
 def manual_plant(config: int = 2, inertia: str = "nominal") -> PlantParams:
-    """The manual's parameter set for Plant #`config` (§6.1i, Eq. 6.1-1i ... 6.1-6i, A.1i).
+    """Return the manual's parameter set for Plant #`config` (§6.1i, Eq. 6.1-1i ... 6.1-6i, A.1i).
 
     `inertia` changes the payload as in §6.9i: ``"half"`` moves the two weights of the upper
     loaded disk (J2 for Plant #2, J1 for Plant #1) to 5.7 cm, ``"double"`` adds a pair at
     9.0 cm (9 % short of 2x). Plant #3 has no weights, so only ``"nominal"`` is allowed.
+
+    Parameters
+    ----------
+    config : int
+        Plant number of Fig. 6.1-2i: 1, 2 or 3.
+    inertia : str
+        ``"nominal"``, ``"half"`` or ``"double"`` payload (the last two for Plants #1, #2).
+
+    Returns
+    -------
+    PlantParams
+        The parameters, with ``khw = KHW_MANUAL``.
 
     Examples
     --------
@@ -222,6 +267,20 @@ def plant_matrices(params: PlantParams) -> tuple[np.ndarray, np.ndarray, np.ndar
     omega1); ``B_torque`` (shape ``(n, n_disks)``) maps a torque in N·m on disk i to
     counts/s² (``KE/J_i``).
 
+    Parameters
+    ----------
+    params : PlantParams
+        The physical parameters; ``n = 2 * params.n_disks`` states.
+
+    Returns
+    -------
+    A : numpy.ndarray
+        State matrix, shape ``(n, n)``.
+    B_u : numpy.ndarray
+        Control-effort input, shape ``(n,)``.
+    B_torque : numpy.ndarray
+        Torque inputs (N·m on each disk), shape ``(n, n_disks)``.
+
     Examples
     --------
     >>> A, Bu, Bt = plant_matrices(manual_plant(2))
@@ -258,6 +317,17 @@ def plant_matrices(params: PlantParams) -> tuple[np.ndarray, np.ndarray, np.ndar
 def plant_ss(params: PlantParams) -> control.StateSpace:
     """State-space model (A.1i form) from control effort `u` to every disk position (counts).
 
+    Parameters
+    ----------
+    params : PlantParams
+        The physical parameters.
+
+    Returns
+    -------
+    control.StateSpace
+        Continuous-time model with input ``"u"``, outputs ``"theta1"``... (counts) and states
+        ``theta1, omega1, ...`` as in `plant_matrices`.
+
     Examples
     --------
     >>> sys = plant_ss(manual_plant(2))
@@ -283,6 +353,17 @@ def _quad(sigma: float, omega: float) -> np.ndarray:
 
 def plant_tf_modal(config: int) -> dict[str, control.TransferFunction]:
     """Transfer functions ``theta_i(s)/u(s)`` from the modal numbers of Eq. 6.1-1i ... 6.1-5i.
+
+    Parameters
+    ----------
+    config : int
+        Plant number of Fig. 6.1-2i: 1, 2 or 3.
+
+    Returns
+    -------
+    dict of str to control.TransferFunction
+        ``{"theta1": ..., "theta2": ...}``, one entry per disk of the plant (counts per unit
+        of control effort).
 
     Examples
     --------

@@ -118,6 +118,12 @@ class Imperfections:
     def ideal(cls) -> Imperfections:
         """Everything off: the linear sampled-data loop (ZOH plant, exact arithmetic).
 
+        Returns
+        -------
+        Imperfections
+            All effects off (no friction, cogging, lag, quantization or saturation); the
+            drive torque limit stays None.
+
         Examples
         --------
         >>> Imperfections.ideal().dac_saturation
@@ -205,6 +211,24 @@ def draw_unit(params: PlantParams, coulomb: np.ndarray,
     an inertia spread only on the disk itself (the unloaded Plant #3 disk inertias), not on
     the brass weights; Plant #2's spring is the two drawn shafts in series; the damping and
     Coulomb friction follow the disk's bearing.
+
+    Parameters
+    ----------
+    params : PlantParams
+        The nominal parameters of the configuration (e.g. ``manual_plant(config, inertia)``).
+    coulomb : numpy.ndarray
+        Nominal Coulomb friction torques on disks 1, 2, 3 (N·m), shape ``(3,)``.
+    unit : int or None
+        Seed of the apparatus (the spread of `UNIT_TOLERANCES`); None for the manual's
+        apparatus, which returns `params` and `coulomb` themselves, undrawn.
+
+    Returns
+    -------
+    params : PlantParams
+        The drawn parameters of this unit, same `config`.
+    coulomb : numpy.ndarray
+        The drawn Coulomb friction (N·m), shape ``(3,)``, zero for the disks absent from
+        `params.config` (when `unit` is not None).
     """
     if unit is None:
         return params, coulomb

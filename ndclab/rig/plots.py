@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 import control
 import numpy as np
 from matplotlib.ticker import NullFormatter
+from numpy.typing import ArrayLike
 
 from ndclab.rig.signals import signal_label
 
@@ -40,8 +41,6 @@ def _signals(signals: str | Sequence[str]) -> list[str]:
     return names
 
 
-
-
 def _ylabel(names: list[str]) -> str:
     labels = [signal_label(s) for s in names]
     if len(set(labels)) == 1:
@@ -67,6 +66,23 @@ def plot_time(
 
     One line per signal, labelled for a legend. ``remove_dc_bias`` subtracts each signal's
     mean, like the Executive's "Remove DC Bias" option.
+
+    Parameters
+    ----------
+    run : Run
+        The experiment.
+    signals : str or sequence of str
+        Signal names or aliases (see `signal_label`), e.g. ``"enc1"`` or
+        ``("reference", "enc1")``.
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None creates a new figure.
+    remove_dc_bias : bool
+        Subtract each signal's mean before plotting.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on; a legend is added when there are several signals.
 
     Examples
     --------
@@ -122,6 +138,27 @@ def plot_sweep(
     (a sweep, started at ``meta.get("trajectory_start_s", 0)``) unless `freq_hz` (one value
     per sample) is given.
 
+    Parameters
+    ----------
+    run : Run
+        The experiment, usually driven by a `sweep` trajectory.
+    signals : str or sequence of str
+        Signal names or aliases (see `signal_label`).
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None creates a new figure.
+    scale : str
+        ``"linear"`` or ``"db"``.
+    remove_dc_bias : bool
+        Subtract each signal's mean before plotting (before the dB conversion).
+    freq_hz : numpy.ndarray or None
+        Instantaneous frequency (Hz) of each sample, shape ``(n_samples,)`` like ``run.t``;
+        None computes it from ``run.meta["trajectory"]`` (a sweep or sine).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
+
     Examples
     --------
     >>> import numpy as np
@@ -164,6 +201,21 @@ def plot_sweep(
 def plot_trajectory(traj: Trajectory, ax: Axes | None = None, n: int | None = None) -> Axes:
     """Plot a trajectory's commanded position over its duration (plus 5 %) on `ax`.
 
+    Parameters
+    ----------
+    traj : Trajectory
+        The trajectory.
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None creates a new figure.
+    n : int or None
+        Number of time samples (>= 2); None picks 2001 to 200,000, at least 40 per period
+        of the highest frequency.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
+
     Examples
     --------
     >>> from ndclab.rig.trajectory import step
@@ -185,8 +237,9 @@ def plot_trajectory(traj: Trajectory, ax: Axes | None = None, n: int | None = No
 
 
 def _siso_response(sys: Any, omega: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    """(omega rad/s, complex response) of a SISO LTI or FRD (at its own frequencies if
-    `omega` is None), via ``control.frequency_response``.
+    """(omega rad/s, complex response) of a SISO LTI or FRD, via ``frequency_response``.
+
+    At the system's own frequencies if `omega` is None.
     """
     if not isinstance(sys, control.LTI):
         raise TypeError(f"sys={sys!r} must be a python-control LTI or FrequencyResponseData")
@@ -197,19 +250,38 @@ def _siso_response(sys: Any, omega: np.ndarray | None) -> tuple[np.ndarray, np.n
 
 
 def plot_bode(
-    sys_or_list: Any,
+    sys_or_list: control.LTI | Sequence[control.LTI],
     ax: Axes | Sequence[Axes] | None = None,
     *,
     freq_hz: np.ndarray | None = None,
     labels: Sequence[str] | None = None,
     phase: bool = True,
-) -> Any:
+) -> Axes | Sequence[Axes] | np.ndarray:
     """Bode plot in Hz and dB of one or several SISO systems; return the Axes drawn on.
 
     The response is computed by ``control.frequency_response`` (FRD data at their own
     frequencies unless `freq_hz` is given). `ax` is a pair ``(magnitude_ax, phase_ax)``, or a
     single Axes for the magnitude only; if None, a figure with two stacked Axes (one if
     ``phase=False``) is created and the array of Axes returned.
+
+    Parameters
+    ----------
+    sys_or_list : control.LTI or sequence of control.LTI
+        One SISO system (transfer function, state space or FRD) or a list/tuple of them.
+    ax : matplotlib.axes.Axes, pair of Axes, or None
+        ``(magnitude_ax, phase_ax)``, one Axes (magnitude only), or None for a new figure.
+    freq_hz : numpy.ndarray or None
+        Frequencies (Hz, 1-D, positive); None lets python-control choose (FRD: its own).
+    labels : sequence of str or None
+        Legend label of each system; None draws no legend.
+    phase : bool
+        With ``ax=None``, also create the phase Axes.
+
+    Returns
+    -------
+    matplotlib.axes.Axes or sequence of Axes or numpy.ndarray
+        `ax` as given, or the new Axes: an array ``(magnitude_ax, phase_ax)``, or a single
+        Axes when ``phase=False``.
 
     Examples
     --------
@@ -274,7 +346,7 @@ def _pole_sets(poles_list: Any) -> list[Any]:
 
 
 def plot_poles_hz(
-    poles_list: Any,
+    poles_list: ArrayLike | control.LTI | Sequence[ArrayLike | control.LTI],
     ax: Axes | None = None,
     labels: Sequence[str] | None = None,
     marker: str = "x",
@@ -283,6 +355,22 @@ def plot_poles_hz(
 
     `poles_list` is one array of poles, a python-control system (its poles; a discrete one is
     mapped by ``s = ln(z) / dt``), or a list of those; one marker series per entry.
+
+    Parameters
+    ----------
+    poles_list : ArrayLike or control.LTI or sequence of those
+        The pole sets (rad/s); a 2-D array is one set per row.
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None creates a new figure.
+    labels : sequence of str or None
+        Legend label of each pole set; None draws no legend.
+    marker : str
+        Matplotlib marker of the poles.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on (with a grid; axes in Hz).
 
     Examples
     --------

@@ -183,13 +183,37 @@ class Run:
         return float(1.0 / np.median(np.diff(self.t)))
 
     def enc(self, i: int) -> np.ndarray:
-        """Encoder `i` position (counts), 1-based like the ECP ("Encoder 1 Position")."""
+        """Return encoder `i` position (counts), 1-based like the ECP ("Encoder 1 Position").
+
+        Parameters
+        ----------
+        i : int
+            Encoder number: 1, 2 or 3.
+
+        Returns
+        -------
+        numpy.ndarray
+            Row ``i - 1`` of `encoders`, shape ``(n,)`` (a read-only view).
+        """
         if isinstance(i, bool) or not isinstance(i, int | np.integer) or not 1 <= i <= 3:
             raise ValueError(f"encoder index i={i!r} must be 1, 2 or 3")
         return self.encoders[int(i) - 1]
 
     def signal(self, name: str) -> np.ndarray:
-        """Signal by name: ``reference``, ``enc1``..``enc3``, ``control``, ``disturbance``."""
+        """Signal by name: ``reference``, ``enc1``..``enc3``, ``control``, ``disturbance``.
+
+        Parameters
+        ----------
+        name : str
+            A signal name or alias of `SIGNAL_ALIASES` (case and spaces are ignored), e.g.
+            ``"enc2"``, ``"Encoder 2"``, ``"control_v"``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The signal, shape ``(n,)`` (read-only): counts for positions, volts for
+            ``control`` and ``disturbance``.
+        """
         key = SIGNAL_ALIASES.get(name.lower().replace(" ", ""), None)
         if key is None:
             raise ValueError(f"signal={name!r} is unknown; use one of {sorted(SIGNAL_LABELS)}")
@@ -212,6 +236,27 @@ class Run:
         ``xaxis="frequency"`` uses the instantaneous frequency of ``meta["trajectory"]`` (a
         sweep) or `freq_hz`; ``scale="db"`` plots ``20 log10 |signal|`` against log frequency.
         See :func:`ndclab.rig.plots.plot_time` and :func:`ndclab.rig.plots.plot_sweep`.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None creates a new figure.
+        signals : sequence of str
+            Signal names or aliases (a single name as a str also works).
+        xaxis : str
+            ``"time"`` or ``"frequency"``.
+        scale : str
+            ``"linear"``, or ``"db"`` (only with ``xaxis="frequency"``).
+        remove_dc_bias : bool
+            Subtract each signal's mean, like the Executive's "Remove DC Bias".
+        freq_hz : numpy.ndarray or None
+            With ``xaxis="frequency"``, the frequency (Hz) of each sample, shape ``(n,)``;
+            None derives it from ``meta["trajectory"]``.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
         """
         from ndclab.rig import plots
 
@@ -231,6 +276,16 @@ class Run:
         then the column header ``t_s,reference_counts,...`` and full-precision rows.
         Non-JSON metadata values (other than Trajectory, dataclasses and numpy values) are
         stored as their ``repr`` string.
+
+        Parameters
+        ----------
+        path : str or Path
+            File to write (overwritten if it exists).
+
+        Returns
+        -------
+        Path
+            `path` as a `pathlib.Path`.
         """
         path = Path(path)
         abort = None if self.abort is None else dataclasses.asdict(self.abort)
@@ -251,6 +306,17 @@ class Run:
     @classmethod
     def from_csv(cls, path: str | Path) -> Run:
         """Read a run written by :meth:`to_csv`.
+
+        Parameters
+        ----------
+        path : str or Path
+            File written by `to_csv`.
+
+        Returns
+        -------
+        Run
+            The run, with its abort and metadata (a stored Trajectory is rebuilt; values
+            stored as ``repr`` strings stay strings).
 
         Examples
         --------

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ndclab.rig.units import rad_to_counts
 
@@ -16,6 +17,7 @@ if TYPE_CHECKING:
 __all__ = ["KINDS", "Trajectory", "step", "ramp", "sine", "sweep", "impulse", "dwell"]
 
 KINDS = ("step", "ramp", "sine", "sweep", "impulse", "dwell")
+
 
 @dataclass(frozen=True)
 class Trajectory:
@@ -114,8 +116,18 @@ class Trajectory:
             return self.width_s + self.dwell_s
         return 0.0
 
-    def sample(self, t: np.ndarray) -> np.ndarray:
+    def sample(self, t: ArrayLike) -> np.ndarray:
         """Commanded position (counts) at times `t` (s), vectorized; same shape as `t`.
+
+        Parameters
+        ----------
+        t : ArrayLike
+            Times (s), finite, any shape; outside ``[0, duration_s)`` the command is 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            The commanded position (counts), float array of the shape of `t`.
 
         Examples
         --------
@@ -158,10 +170,25 @@ class Trajectory:
             return 2.0 * np.pi * f0 * T / k * np.expm1(k * tt / T)
         return 2.0 * np.pi * (f0 * tt + (f1 - f0) * tt**2 / (2.0 * T))
 
-    def frequency_hz(self, t: np.ndarray) -> np.ndarray:
+    def frequency_hz(self, t: ArrayLike) -> np.ndarray:
         """Instantaneous frequency (Hz) of a sine or sweep at `t`; `t` is clipped to the run.
 
         Linear sweep: ``f0 + (f1 - f0) t / T``; log sweep: ``f0 (f1/f0)**(t/T)``.
+
+        Parameters
+        ----------
+        t : ArrayLike
+            Times (s) from the start of the trajectory, finite, any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            The frequency (Hz), float array of the shape of `t`.
+
+        Raises
+        ------
+        ValueError
+            If the trajectory is not a sine or a sweep.
 
         Examples
         --------
@@ -181,7 +208,13 @@ class Trajectory:
         return f0 + (f1 - f0) * x
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain-JSON dictionary of the fields (inverse: ``Trajectory(**d)``)."""
+        """Plain-JSON dictionary of the fields (inverse: ``Trajectory(**d)``).
+
+        Returns
+        -------
+        dict of str to Any
+            Every field by name: floats, a bool (`log`), an int (`repetitions`), a str.
+        """
         return {
             "kind": self.kind, "duration_s": self.duration_s, "amplitude": self.amplitude,
             "rate": self.rate, "f0_hz": self.f0_hz, "f1_hz": self.f1_hz, "log": self.log,
@@ -189,7 +222,20 @@ class Trajectory:
         }
 
     def plot(self, ax: Axes | None = None) -> Axes:
-        """Plot the commanded position against time on `ax` (created if None); return it."""
+        """Plot the commanded position against time on `ax` (created if None); return it.
+
+        See :func:`ndclab.rig.plots.plot_trajectory`.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None creates a new figure.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The Axes drawn on.
+        """
         from ndclab.rig.plots import plot_trajectory
 
         return plot_trajectory(self, ax=ax)
@@ -232,6 +278,22 @@ def step(
 
     `counts=False` means `amplitude` is in radians.
 
+    Parameters
+    ----------
+    amplitude : float
+        Step height (counts, or rad if not `counts`); may be negative.
+    dwell_s : float
+        Time (s) at `amplitude` and then at 0 in each repetition, > 0.
+    repetitions : int
+        Number of up-and-down cycles, >= 1.
+    counts : bool
+        True: `amplitude` is in encoder counts; False: in radians (converted to counts).
+
+    Returns
+    -------
+    Trajectory
+        Kind ``"step"``, ``duration_s = 2 * dwell_s * repetitions``.
+
     Examples
     --------
     >>> from ndclab.rig.trajectory import step
@@ -260,6 +322,24 @@ def ramp(
     With ``dwell_s=0`` this is a triangle wave. `rate` is a speed (> 0); the sign of
     `amplitude` gives the direction. `counts=False` means radians and radians/s.
 
+    Parameters
+    ----------
+    amplitude : float
+        End point of the ramp (counts, or rad if not `counts`).
+    rate : float
+        Ramp speed (counts/s, or rad/s if not `counts`), > 0.
+    repetitions : int
+        Number of cycles, >= 1.
+    dwell_s : float
+        Time (s) at `amplitude` and then at 0 in each cycle, >= 0.
+    counts : bool
+        True: `amplitude` and `rate` are in counts; False: in radians (converted to counts).
+
+    Returns
+    -------
+    Trajectory
+        Kind ``"ramp"``, ``duration_s = (2 |amplitude| / rate + 2 dwell_s) * repetitions``.
+
     Examples
     --------
     >>> from ndclab.rig.trajectory import ramp
@@ -281,6 +361,22 @@ def ramp(
 
 def sine(amplitude: float, freq_hz: float, duration_s: float, *, counts: bool = True) -> Trajectory:
     """Fixed-frequency sine ``amplitude * sin(2 pi freq_hz t)`` for `duration_s` seconds.
+
+    Parameters
+    ----------
+    amplitude : float
+        Amplitude (counts, or rad if not `counts`).
+    freq_hz : float
+        Frequency (Hz), > 0.
+    duration_s : float
+        Length (s), > 0.
+    counts : bool
+        True: `amplitude` is in encoder counts; False: in radians (converted to counts).
+
+    Returns
+    -------
+    Trajectory
+        Kind ``"sine"`` with ``f0_hz == f1_hz == freq_hz``.
 
     Examples
     --------
@@ -309,6 +405,26 @@ def sweep(
     0, so the command starts at 0 without a jump. Same waveform as
     ``scipy.signal.chirp(t, f0, T, f1, method, phi=-90)``.
 
+    Parameters
+    ----------
+    amplitude : float
+        Amplitude (counts, or rad if not `counts`).
+    f0_hz : float
+        Start frequency (Hz), >= 0 (> 0 for a log sweep).
+    f1_hz : float
+        End frequency (Hz), > 0; may be below `f0_hz` (a downward sweep).
+    duration_s : float
+        Length of the sweep (s), > 0.
+    log : bool
+        Exponential instead of linear frequency.
+    counts : bool
+        True: `amplitude` is in encoder counts; False: in radians (converted to counts).
+
+    Returns
+    -------
+    Trajectory
+        Kind ``"sweep"``.
+
     Examples
     --------
     >>> from ndclab.rig.trajectory import sweep
@@ -330,6 +446,22 @@ def impulse(
 ) -> Trajectory:
     """Rectangular pulse of `amplitude` lasting `width_s`, then `dwell_s` at 0.
 
+    Parameters
+    ----------
+    amplitude : float
+        Pulse height (counts, or rad if not `counts`).
+    width_s : float
+        Pulse width (s), > 0.
+    dwell_s : float
+        Time (s) at 0 after the pulse, >= 0.
+    counts : bool
+        True: `amplitude` is in encoder counts; False: in radians (converted to counts).
+
+    Returns
+    -------
+    Trajectory
+        Kind ``"impulse"``, ``duration_s = width_s + dwell_s``.
+
     Examples
     --------
     >>> from ndclab.rig.trajectory import impulse
@@ -344,6 +476,16 @@ def impulse(
 
 def dwell(duration_s: float) -> Trajectory:
     """Zero command for `duration_s` seconds (e.g. a free-response or regulation run).
+
+    Parameters
+    ----------
+    duration_s : float
+        Length (s), > 0.
+
+    Returns
+    -------
+    Trajectory
+        Kind ``"dwell"``.
 
     Examples
     --------

@@ -15,6 +15,16 @@ COUNTS_PER_REV = 16000
 def counts_to_rad(counts: ArrayLike) -> np.ndarray | float:
     """Convert encoder counts to radians.
 
+    Parameters
+    ----------
+    counts : ArrayLike
+        Encoder positions in counts (16,000 counts per revolution), scalar or array.
+
+    Returns
+    -------
+    np.ndarray or float
+        The angles in radians, a float array of the shape of `counts` (0-d for a scalar).
+
     Examples
     --------
     >>> round(float(counts_to_rad(16000)), 6)
@@ -25,6 +35,17 @@ def counts_to_rad(counts: ArrayLike) -> np.ndarray | float:
 
 def rad_to_counts(rad: ArrayLike) -> np.ndarray | float:
     """Convert radians to encoder counts.
+
+    Parameters
+    ----------
+    rad : ArrayLike
+        Angles in radians, scalar or array.
+
+    Returns
+    -------
+    np.ndarray or float
+        The positions in encoder counts (not rounded), a float array of the shape of `rad`
+        (0-d for a scalar).
 
     Examples
     --------
@@ -37,6 +58,16 @@ def rad_to_counts(rad: ArrayLike) -> np.ndarray | float:
 def counts_to_deg(counts: ArrayLike) -> np.ndarray | float:
     """Convert encoder counts to degrees.
 
+    Parameters
+    ----------
+    counts : ArrayLike
+        Encoder positions in counts (16,000 counts per revolution), scalar or array.
+
+    Returns
+    -------
+    np.ndarray or float
+        The angles in degrees, a float array of the shape of `counts` (0-d for a scalar).
+
     Examples
     --------
     >>> counts_to_deg([4000, 16000]).tolist()
@@ -47,6 +78,17 @@ def counts_to_deg(counts: ArrayLike) -> np.ndarray | float:
 
 def deg_to_counts(deg: ArrayLike) -> np.ndarray | float:
     """Convert degrees to encoder counts.
+
+    Parameters
+    ----------
+    deg : ArrayLike
+        Angles in degrees, scalar or array.
+
+    Returns
+    -------
+    np.ndarray or float
+        The positions in encoder counts (not rounded), a float array of the shape of `deg`
+        (0-d for a scalar).
 
     Examples
     --------

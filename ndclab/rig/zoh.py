@@ -18,11 +18,37 @@ __all__ = ["zoh_plant", "loop_radius"]
 
 
 @functools.lru_cache(maxsize=256)
-def zoh_plant(params: PlantParams, amp_lag_s: float, Ts: float, clamp: tuple[int, ...] = ()):
+def zoh_plant(
+    params: PlantParams, amp_lag_s: float, Ts: float, clamp: tuple[int, ...] = ()
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Exact ZOH of plant (+ amplifier lag): Ad, Bu, Bt, position and velocity indices.
 
     Cached (the matrix exponential is the costliest part of a short run); callers must not
-    modify the returned arrays.
+    modify the returned arrays (all five are read-only).
+
+    Parameters
+    ----------
+    params : PlantParams
+        The plant (``2 * n_disks`` states, see `plant_matrices`).
+    amp_lag_s : float
+        Time constant (s) of the first-order amplifier lag; > 0 adds its state last,
+        0 means none.
+    Ts : float
+        Sampling period (s).
+    clamp : tuple of int
+        Disks (1-based) held fixed: their state rows (and inputs) are zeroed.
+
+    Returns
+    -------
+    Ad : numpy.ndarray
+        Sampled state matrix, shape ``(nx, nx)`` with ``nx = 2 n_disks (+ 1 with a lag)``.
+    Bu : numpy.ndarray
+        Sampled control-effort input, shape ``(nx,)``.
+    Bt : numpy.ndarray
+        Sampled torque inputs (N·m on each disk), shape ``(nx, n_disks)``.
+    pos, vel : numpy.ndarray
+        State index of the position and of the velocity of disks 1, 2, 3, shape ``(3,)``
+        (int64; 0 for absent disks).
     """
     A, Bu, Bt = plant_matrices(params)
     n = params.n_disks
@@ -64,6 +90,24 @@ def loop_radius(params: PlantParams, cc: CompiledController, Ts: float, delay: b
 
     The loop of the rig without its nonlinearities; `delay` adds the one-sample computation
     delay. Stable when < 1.
+
+    Parameters
+    ----------
+    params : PlantParams
+        The plant.
+    cc : CompiledController
+        The controller, compiled at `Ts`.
+    Ts : float
+        Controller sampling period (s), also the ZOH period.
+    delay : bool
+        Apply the control effort one sample late (``Imperfections.computation_delay``).
+    amp_lag_s : float
+        Time constant (s) of the amplifier lag; 0 for none.
+
+    Returns
+    -------
+    float
+        The largest eigenvalue magnitude of the closed-loop state matrix.
     """
     Ad, Bu, _, pos, _ = zoh_plant(params, amp_lag_s, Ts)
     n = params.n_disks

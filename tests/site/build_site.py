@@ -20,7 +20,8 @@ import time
 from pathlib import Path
 
 import yaml
-from ndclab.tools import check_site, stage_book
+
+from ndclab.course.build import check_site, stage_book
 
 __all__ = ["build_edition", "html_dir", "main"]
 

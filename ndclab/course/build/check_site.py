@@ -24,6 +24,17 @@ def external_assets(html_dir: Path) -> list[str]:
     """Return ``file: tag`` for every script, stylesheet, image or frame loaded from the web.
 
     Plain hyperlinks (``<a href="https://...">``) are allowed: they load nothing.
+
+    Parameters
+    ----------
+    html_dir : pathlib.Path
+        Root of the built HTML site (e.g. ``book/_build/html``).
+
+    Returns
+    -------
+    list of str
+        One entry per web-loaded asset, ``"<file relative to html_dir>: <tag>"`` (the tag cut
+        at 120 characters), plus one per CSS file with an ``@import`` from the web.
     """
     found = []
     for f in sorted(html_dir.rglob("*.html")):
@@ -42,13 +53,42 @@ def external_assets(html_dir: Path) -> list[str]:
 
 
 def missing_lab_pages(html_dir: Path, labs_dir: Path) -> list[str]:
-    """Lab notebooks in ``labs_dir`` that have no page in the built site."""
+    """Return the lab notebooks in ``labs_dir`` that have no page in the built site.
+
+    Parameters
+    ----------
+    html_dir : pathlib.Path
+        Root of the built HTML site (e.g. ``book/_build/html``).
+    labs_dir : pathlib.Path
+        Folder of the lab notebook sources (``NN_*.ipynb``).
+
+    Returns
+    -------
+    list of str
+        Stems of the notebooks without ``labs/<stem>.html`` under `html_dir`, sorted.
+    """
     return [nb.stem for nb in sorted(labs_dir.glob("[0-9][0-9]_*.ipynb"))
             if not (html_dir / "labs" / f"{nb.stem}.html").is_file()]
 
 
 def solution_leaks(html_dir: Path, labs_dir: Path) -> list[str]:
-    """Solution lines from the lab sources that appear in the built HTML."""
+    """Return the solution lines from the lab sources that appear in the built HTML.
+
+    Lines shared with non-solution cells of any lab, and probes shorter than 20 characters
+    after stripping Markdown markup, are not counted.
+
+    Parameters
+    ----------
+    html_dir : pathlib.Path
+        Root of the built HTML site (e.g. ``book/_build/html``).
+    labs_dir : pathlib.Path
+        Folder of the lab notebook sources (``NN_*.ipynb``).
+
+    Returns
+    -------
+    list of str
+        ``"<notebook> -> <page>: <line>"`` for each leaked line (its first page only).
+    """
     pages = {p: p.read_text(encoding="utf-8", errors="replace")
              for p in html_dir.rglob("*.html")}
     notebooks = {p: nbformat.read(p, as_version=4)
@@ -73,7 +113,21 @@ def solution_leaks(html_dir: Path, labs_dir: Path) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m ndclab.course.build.check_site book/_build/html --edition instructor``."""
+    """Run ``python -m ndclab.course.build.check_site book/_build/html --edition instructor``.
+
+    Prints every problem found (missing ``index.html``, external assets, labs without a page
+    and, for the student edition, solution leaks) and a count.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Command-line arguments without the program name; None reads ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status: 0 when the site has no problem, 1 otherwise.
+    """
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("html_dir", type=Path)
     parser.add_argument("--labs", type=Path, default=Path("labs"))

@@ -14,13 +14,37 @@ __all__ = ["load_tables", "main", "readme_block", "report_markdown", "summary_co
 
 
 def load_tables(directory: Path) -> dict[str, list[dict[str, str]]]:
-    """Read ``labNN.csv`` files of ``directory`` into ``{"labNN": rows}``, sorted."""
+    """Read ``labNN.csv`` files of ``directory`` into ``{"labNN": rows}``, sorted.
+
+    Parameters
+    ----------
+    directory : pathlib.Path
+        Folder of the reproduction tables (normally
+        :func:`ndclab.course.repro.reproduction_dir`).
+
+    Returns
+    -------
+    dict of str to list of dict
+        ``{"labNN": rows}`` by lab name, each row a ``{column: text}`` record of the CSV.
+    """
     return {p.stem: list(csv.DictReader(p.open(encoding="utf-8")))
             for p in sorted(Path(directory).glob("lab[0-9][0-9].csv"))}
 
 
 def summary_counts(tables: dict[str, list[dict[str, str]]]) -> dict[str, Counter]:
-    """Counts by status for the ECP manual (labs 01–10) and the paper (labs 11–14)."""
+    """Count the rows by status for the ECP manual (labs 01–10) and the paper (labs 11–14).
+
+    Parameters
+    ----------
+    tables : dict of str to list of dict
+        ``{"labNN": rows}`` as :func:`load_tables` reads them, each row a CSV record keyed
+        by :data:`ndclab.course.repro.COLUMNS`.
+
+    Returns
+    -------
+    dict of str to collections.Counter
+        ``{"ECP manual": counts, "O'Brien & O'Brien 2019": counts}``, counts by status.
+    """
     out = {"ECP manual": Counter(), "O'Brien & O'Brien 2019": Counter()}
     for name, rows in tables.items():
         key = "ECP manual" if int(name[3:5]) <= 10 else "O'Brien & O'Brien 2019"
@@ -38,7 +62,19 @@ def _counts_table(counts: dict[str, Counter]) -> list[str]:
 
 
 def report_markdown(tables: dict[str, list[dict[str, str]]]) -> str:
-    """The book page: overall counts, then one table per lab linking back to the lab."""
+    """Return the book page: overall counts, then one table per lab linking back to the lab.
+
+    Parameters
+    ----------
+    tables : dict of str to list of dict
+        ``{"labNN": rows}`` as :func:`load_tables` reads them, each row a CSV record keyed
+        by :data:`ndclab.course.repro.COLUMNS`.
+
+    Returns
+    -------
+    str
+        The Markdown page "Reproduction report".
+    """
     slugs = {f"lab{lab.number:02d}": lab for lab in LABS}
     lines = ["# Reproduction report", "",
              "Every number a lab reproduces, next to the source's value. `reproduced`: within "
@@ -68,7 +104,19 @@ README_END = "<!-- reproduction-summary:end -->"
 
 
 def readme_block(tables: dict[str, list[dict[str, str]]]) -> str:
-    """The README's summary: counts by status for the manual and the paper."""
+    """Return the README's summary: counts by status for the manual and the paper.
+
+    Parameters
+    ----------
+    tables : dict of str to list of dict
+        ``{"labNN": rows}`` as :func:`load_tables` reads them, each row a CSV record keyed
+        by :data:`ndclab.course.repro.COLUMNS`.
+
+    Returns
+    -------
+    str
+        The Markdown block, from :data:`README_START` to :data:`README_END`.
+    """
     counts = summary_counts(tables)
     lines = [README_START, "",
              "How many of the sources' values the labs reproduce (generated from "
@@ -79,7 +127,26 @@ def readme_block(tables: dict[str, list[dict[str, str]]]) -> str:
 
 
 def update_readme(readme: Path, tables: dict[str, list[dict[str, str]]]) -> bool:
-    """Rewrite the summary block of ``readme`` in place; return True if it changed."""
+    """Rewrite the summary block of ``readme`` in place; return True if it changed.
+
+    Parameters
+    ----------
+    readme : pathlib.Path
+        The README; it must hold a :data:`README_START` ... :data:`README_END` block.
+    tables : dict of str to list of dict
+        ``{"labNN": rows}`` as :func:`load_tables` reads them, each row a CSV record keyed
+        by :data:`ndclab.course.repro.COLUMNS`.
+
+    Returns
+    -------
+    bool
+        Whether the file was rewritten (False: the block was already up to date).
+
+    Raises
+    ------
+    ValueError
+        If `readme` has no summary block.
+    """
     text = readme.read_text(encoding="utf-8")
     if README_START not in text or README_END not in text:
         raise ValueError(f"{readme} has no {README_START} ... {README_END} block")
@@ -93,7 +160,21 @@ def update_readme(readme: Path, tables: dict[str, list[dict[str, str]]]) -> bool
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m ndclab.course.build.repro_report --readme README.md``."""
+    """Run ``python -m ndclab.course.build.repro_report --readme README.md``.
+
+    Updates the README's summary from the tables of
+    :func:`ndclab.course.repro.reproduction_dir` and prints whether it changed.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Command-line arguments without the program name; None reads ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+    """
     import argparse
 
     from ndclab.course.repro import reproduction_dir

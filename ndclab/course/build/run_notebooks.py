@@ -19,6 +19,25 @@ def execute_notebook(path: Path, *, timeout_s: int = 600, kernel_name: str = "py
 
     The working directory is the notebook's folder, as under nbval. nbclient records
     per-cell timing metadata, which the hygiene test uses for the time budget.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The notebook; its outputs are cleared and rewritten, also when a cell fails.
+    timeout_s : int
+        Longest time (s) a single cell may run.
+    kernel_name : str
+        Jupyter kernel to execute in.
+
+    Returns
+    -------
+    float
+        Wall time of the execution (s).
+
+    Raises
+    ------
+    ValueError
+        If `path` is not a file.
     """
     path = Path(path)
     if not path.is_file():
@@ -40,7 +59,20 @@ def execute_notebook(path: Path, *, timeout_s: int = 600, kernel_name: str = "py
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command line: ``python -m ndclab.course.build.run_notebooks labs [more paths]``."""
+    """Run the command line ``python -m ndclab.course.build.run_notebooks labs [more paths]``.
+
+    Each path is a notebook or a folder, whose ``NN_*.ipynb`` are run in name order.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Command-line arguments without the program name; None reads ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (a failing notebook raises).
+    """
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("paths", nargs="+", type=Path, help="notebooks or folders of notebooks")
     args = parser.parse_args(argv)

@@ -33,7 +33,22 @@ def _write_course_map(course_dir: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m ndclab.course.build.stage_book --edition student labs book/labs``."""
+    """Run ``python -m ndclab.course.build.stage_book --edition student labs book/labs``.
+
+    Replaces the destination folder with the edition of the labs, then writes the course
+    map (``course/map.md``, ``course/course_map.png``) and the reproduction report
+    (``course/reproduction.md``) next to it.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Command-line arguments without the program name; None reads ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+    """
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("src", type=Path)
     parser.add_argument("dst", type=Path)
@@ -41,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.dst.exists():
         shutil.rmtree(args.dst)
-    written = write_edition(args.src, args.dst, args.edition)
+    written = write_edition(args.src, args.dst, args.edition, book=True)
     print(f"staged {len(written)} lab notebooks ({args.edition} edition) into {args.dst}")
     course = args.dst.parent / "course"
     _write_course_map(course)

@@ -1,0 +1,433 @@
+"""Grading: execute each student's notebooks for their unit, check every exercise, write grades.
+
+``python -m ndclab grade SUBMISSIONS/ --roster roster.csv --out grades.csv`` runs every
+``SUBMISSIONS/<student>/NN_*.ipynb`` in a fresh, resource-limited kernel (see
+:mod:`ndclab.course.sandbox`) in its own temporary folder, with the ``UNIT = ...`` line set to
+the student's unit from the roster. After each exercise cell the grader inserts a cell that
+prints the answer values; the checks themselves run here, in the grader's process, with the
+check expressions of the instructor's notebook (the answer key), never the submission's.
+A broken, non-JSON, looping or crashing submission gets rows that say so.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import os
+import re
+import shutil
+import sys
+import tempfile
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import nbformat
+
+from ndclab.course.exercises import Exercise, exercises, is_exercise
+
+__all__ = ["GradeRow", "MARK", "answer_key", "check_values", "export_answers",
+           "grade_notebook", "grade_submissions", "read_roster", "set_unit_line",
+           "write_grades"]
+
+MARK = "NDCLAB-ANSWERS"
+_UNIT_LINE = re.compile(r"^UNIT\s*=.*$", re.M)
+_LAB_FILE = re.compile(r"^(?P<lab>\d\d)_[\w-]+\.ipynb$")
+
+
+@dataclass(frozen=True)
+class GradeRow:
+    """One student's verdict on one exercise.
+
+    Attributes
+    ----------
+    student : str
+        Student id from the roster.
+    unit : int or None
+        Their unit.
+    lab : str
+        Two-digit lab number.
+    exercise : str
+        Exercise id (``"2.1"``), or ``"-"`` for a row about the whole notebook.
+    verdict : str
+        ``"pass"``, ``"fail"``, ``"missing"`` (never assigned or not run) or ``"error"``.
+    feedback : str
+        What the check said, or what went wrong.
+    """
+
+    student: str
+    unit: int | None
+    lab: str
+    exercise: str
+    verdict: str
+    feedback: str
+
+
+def read_roster(path: str | Path) -> dict[str, int | None]:
+    """Read ``student,unit`` rows of a CSV roster.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        CSV file with a header ``student,unit``; an empty unit means the manual's apparatus.
+
+    Returns
+    -------
+    dict
+        ``{student: unit}``.
+
+    Raises
+    ------
+    ValueError
+        On a missing column, a duplicate student or a unit that is not an integer.
+    """
+    rows: dict[str, int | None] = {}
+    with open(path, newline="", encoding="utf-8-sig") as f:
+        reader = csv.DictReader(f)
+        if reader.fieldnames is None or "student" not in reader.fieldnames:
+            raise ValueError(f"roster {str(path)!r} needs a header with a 'student' column")
+        for i, row in enumerate(reader, start=2):
+            student = (row.get("student") or "").strip()
+            if not student:
+                continue
+            if student in rows:
+                raise ValueError(f"roster line {i}: student {student!r} appears twice")
+            raw = (row.get("unit") or "").strip()
+            try:
+                rows[student] = int(raw) if raw else None
+            except ValueError:
+                raise ValueError(f"roster line {i}: unit={raw!r} is not an integer") from None
+    return rows
+
+
+def answer_key(labs_dir: str | Path) -> dict[str, list[Exercise]]:
+    """Return the exercises of every instructor lab in `labs_dir`, by two-digit lab number.
+
+    Parameters
+    ----------
+    labs_dir : str or pathlib.Path
+        Folder of the instructor notebooks.
+
+    Returns
+    -------
+    dict
+        ``{"02": [Exercise, ...], ...}``.
+    """
+    key = {}
+    for p in sorted(Path(labs_dir).glob("[0-9][0-9]_*.ipynb")):
+        key[p.name[:2]] = exercises(nbformat.read(p, as_version=4))
+    return key
+
+
+def set_unit_line(nb: nbformat.NotebookNode, unit: int | None) -> nbformat.NotebookNode:
+    """Return a copy of `nb` whose ``UNIT = ...`` line says `unit` (the first one found).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        A student notebook.
+    unit : int or None
+        The unit to impose.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The copy; a first code cell ``UNIT = unit`` is inserted if no cell has the line.
+    """
+    out = copy.deepcopy(nb)
+    for cell in out.cells:
+        if cell.cell_type == "code" and _UNIT_LINE.search(cell.source):
+            cell.source = _UNIT_LINE.sub(f"UNIT = {unit!r}", cell.source, count=1)
+            return out
+    out.cells.insert(0, nbformat.v4.new_code_cell(f"UNIT = {unit!r}"))
+    return out
+
+
+def export_answers(values: dict[str, Any]) -> str:
+    """Return the line a capture cell prints: the answer values as JSON (student kernel).
+
+    Parameters
+    ----------
+    values : dict
+        ``{name: value}`` of one exercise; numbers and arrays are kept, anything else is
+        described by its type.
+
+    Returns
+    -------
+    str
+        A JSON text.
+
+    Examples
+    --------
+    >>> export_answers({"kp": 0.1, "K": [1, 2], "x": None, "s": "abc"})
+    '{"kp": 0.1, "K": [1.0, 2.0], "x": null, "s": {"__type__": "str"}}'
+    """
+    import numpy as np
+
+    def one(v):
+        if v is None:
+            return None
+        if isinstance(v, bool) or isinstance(v, str | bytes | dict):
+            return {"__type__": type(v).__name__}
+        try:
+            arr = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            return {"__type__": type(v).__name__}
+        if arr.size > 10_000:
+            return {"__type__": f"array of {arr.size} values"}
+        return float(arr) if arr.ndim == 0 else arr.tolist()
+
+    return json.dumps({k: one(v) for k, v in values.items()})
+
+
+def _capture_cell(ex: Exercise):
+    names = ", ".join(f"{n!r}: globals().get({n!r})" for n in ex.answers)
+    src = ("from ndclab.course.grading import export_answers as _ndl_export\n"
+           f"print({MARK!r}, {ex.id!r}, _ndl_export({{{names}}}))")
+    cell = nbformat.v4.new_code_cell(src)
+    cell.metadata["ndclab_capture"] = ex.id
+    return cell
+
+
+def _revive(v: Any) -> Any:
+    if isinstance(v, dict):
+        return f"<{v.get('__type__', 'object')}>"
+    return v
+
+
+def check_values(ex: Exercise, values: dict[str, Any], unit: int | None) -> tuple[str, str]:
+    """Evaluate the key's check of `ex` on a submission's answer values.
+
+    Parameters
+    ----------
+    ex : Exercise
+        The exercise, from the instructor's notebook.
+    values : dict
+        ``{name: value}`` as printed by the capture cell.
+    unit : int or None
+        The student's unit.
+
+    Returns
+    -------
+    tuple of str
+        ``(verdict, feedback)``: verdict ``"pass"``, ``"fail"`` or ``"missing"``.
+    """
+    import numpy as np
+
+    import ndclab
+
+    missing = [n for n in ex.answers if values.get(n) is None]
+    if missing:
+        return "missing", f"{', '.join(missing)} not assigned (still None)"
+    scope = {"ndl": ndclab, "np": np, "UNIT": unit,
+             **{n: _revive(values[n]) for n in ex.answers}}
+    try:
+        report = eval(ex.check, {"__builtins__": {}}, scope)  # noqa: S307 - the key's own text
+    except (TypeError, ValueError) as exc:
+        return "fail", f"not accepted: {exc}"
+    return ("pass" if report.passed else "fail"), str(report).replace("\n", " | ")
+
+
+def _kernel_spec(root: Path, workdir: Path, mem_mb: int, cpu_s: int,
+                 hide: Iterable[Path], readonly: Iterable[Path]) -> str:
+    argv = [sys.executable, "-m", "ndclab.course.sandbox", "--workdir", str(workdir),
+            "--mem-mb", str(mem_mb), "--cpu-s", str(cpu_s)]
+    if os.geteuid() == 0 and shutil.which("unshare") and shutil.which("setpriv"):
+        argv += [f"--hide={p}" for p in hide] + [f"--readonly={p}" for p in readonly]
+        argv = ["unshare", "--mount", "--propagation", "private", *argv]
+    spec = root / "kernels" / "ndclab-sandbox"
+    spec.mkdir(parents=True, exist_ok=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [*argv, "-f", "{connection_file}"], "display_name": "ndclab sandbox",
+        "language": "python"}))
+    return str(root / "kernels")
+
+
+def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, list[Exercise]],
+                   *, timeout_s: int = 120, mem_mb: int = 4096, cpu_s: int = 600,
+                   hide: Iterable[Path] = (), readonly: Iterable[Path] = (Path("/"),)
+                   ) -> list[GradeRow]:
+    """Execute one submitted notebook for `unit` and grade its exercises.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The submitted notebook, named like the lab (``02_rigid_body_pd_pid.ipynb``).
+    student : str
+        Student id (for the rows).
+    unit : int or None
+        The student's unit, imposed on the notebook's ``UNIT`` line.
+    key : dict
+        :func:`answer_key` of the instructor labs.
+    timeout_s : int
+        Per-cell time limit (s); a cell that runs longer stops the notebook there (the
+        exercises after it are "missing").
+    mem_mb, cpu_s : int
+        Memory (address space, MiB) and CPU-time (s) limits of the kernel.
+    hide, readonly : iterable of pathlib.Path
+        Folders hidden from (or read-only for) the kernel, when running as root; by default
+        the whole file system is read-only for it but for its own temporary folder.
+
+    Returns
+    -------
+    list of GradeRow
+        One row per exercise of the lab; one ``"-"`` row when the notebook cannot be run.
+    """
+    from jupyter_client import AsyncKernelManager
+    from jupyter_client.kernelspec import KernelSpecManager
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellTimeoutError, DeadKernelError
+
+    m = _LAB_FILE.match(path.name)
+    lab = m.group("lab") if m else "??"
+    if lab not in key:
+        return [GradeRow(student, unit, lab, "-", "error", f"{path.name} is not a lab of the key")]
+    exs = key[lab]
+    try:
+        nb = nbformat.read(path, as_version=4)
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is reported, not raised
+        return [GradeRow(student, unit, lab, "-", "error",
+                         f"not a readable notebook: {type(exc).__name__}: {exc}"[:300])]
+    nb = set_unit_line(nb, unit)
+    ids = {ex.id: ex for ex in exs}
+    cells = []
+    for cell in nb.cells:
+        cells.append(cell)
+        if is_exercise(cell):
+            first = cell.source.splitlines()[0] if cell.source else ""
+            hit = re.match(r"^#\s*Exercise\s+(\d+\.\d+)", first)
+            if hit and hit.group(1) in ids:
+                cells.append(_capture_cell(ids[hit.group(1)]))
+    nb.cells = cells
+    problem = ""
+    with tempfile.TemporaryDirectory(prefix="ndclab-grade-") as tmp:
+        root = Path(tmp)
+        work = root / "work"
+        work.mkdir()
+        if os.geteuid() == 0:
+            os.chmod(root, 0o755)
+        ksm = KernelSpecManager(kernel_dirs=[_kernel_spec(root, work, mem_mb, cpu_s, hide,
+                                                          readonly)])
+        km = AsyncKernelManager(kernel_name="ndclab-sandbox", kernel_spec_manager=ksm)
+        env = {k: v for k, v in os.environ.items() if not k.startswith(("NDCLAB_", "JPY_"))}
+        env.update(HOME=str(work), MPLBACKEND="agg", PYDEVD_DISABLE_FILE_VALIDATION="1",
+                   MPLCONFIGDIR=str(work / ".matplotlib"))
+        client = NotebookClient(nb, km=km, timeout=timeout_s, allow_errors=True,
+                                kernel_name="ndclab-sandbox",
+                                resources={"metadata": {"path": str(work)}})
+        try:
+            client.execute(env=env)
+        except DeadKernelError:
+            problem = "the kernel died (memory or CPU limit reached?)"
+        except CellTimeoutError:
+            problem = f"a cell ran longer than {timeout_s} s; execution stopped there"
+        except Exception as exc:  # noqa: BLE001 - never let one submission stop the run
+            problem = f"execution stopped: {type(exc).__name__}: {exc}"[:300]
+        finally:
+            if km.has_kernel:
+                from jupyter_core.utils import run_sync
+
+                run_sync(km.shutdown_kernel)(now=True)
+    captured = {}
+    for cell in nb.cells:
+        if "ndclab_capture" not in cell.metadata:
+            continue
+        for out in cell.get("outputs", []):
+            text = out.get("text", "") if out.get("output_type") == "stream" else ""
+            for line in text.splitlines():
+                if line.startswith(MARK + " "):
+                    _, ex_id, payload = line.split(" ", 2)
+                    try:
+                        captured[ex_id] = json.loads(payload)
+                    except json.JSONDecodeError:
+                        pass
+    rows = []
+    for ex in exs:
+        if ex.id not in captured:
+            why = problem or "the exercise cell was not found or did not run"
+            rows.append(GradeRow(student, unit, lab, ex.id, "missing", why))
+            continue
+        verdict, feedback = check_values(ex, captured[ex.id], unit)
+        rows.append(GradeRow(student, unit, lab, ex.id, verdict, feedback))
+    if problem and captured:
+        rows.append(GradeRow(student, unit, lab, "-", "error", problem))
+    return rows
+
+
+def grade_submissions(submissions: str | Path, roster: dict[str, int | None],
+                      key: dict[str, list[Exercise]], **kw: Any) -> list[GradeRow]:
+    """Grade every ``<submissions>/<student>/NN_*.ipynb`` of the students in `roster`.
+
+    Parameters
+    ----------
+    submissions : str or pathlib.Path
+        Folder with one sub-folder per student.
+    roster : dict
+        ``{student: unit}`` (:func:`read_roster`).
+    key : dict
+        :func:`answer_key`.
+    **kw
+        Passed to :func:`grade_notebook` (limits, hidden folders).
+
+    Returns
+    -------
+    list of GradeRow
+        All rows, student by student; a student without a folder gets one ``"-"`` row.
+    """
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency of the course tools
+        def tqdm(x, **_):
+            return x
+    rows = []
+    base = Path(submissions)
+    jobs = []
+    for student, unit in roster.items():
+        folder = base / student
+        nbs = sorted(folder.glob("*.ipynb")) if folder.is_dir() else []
+        if not nbs:
+            rows.append(GradeRow(student, unit, "-", "-", "missing", "no submission found"))
+        jobs += [(student, unit, p) for p in nbs]
+    for student, unit, p in tqdm(jobs, desc="grading", unit="notebook"):
+        rows += grade_notebook(p, student, unit, key, **kw)
+    return rows
+
+
+def write_grades(rows: list[GradeRow], out: str | Path,
+                 feedback_dir: str | Path | None = None) -> None:
+    """Write the grade rows as CSV, and one feedback file per student.
+
+    Parameters
+    ----------
+    rows : list of GradeRow
+        From :func:`grade_submissions`.
+    out : str or pathlib.Path
+        CSV file, columns ``student, unit, lab, exercise, verdict, feedback``.
+    feedback_dir : str or pathlib.Path, optional
+        Folder for ``<student>.md`` feedback files (default: next to `out`,
+        ``<out stem>_feedback/``).
+    """
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    cols = ["student", "unit", "lab", "exercise", "verdict", "feedback"]
+    with open(out, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        for r in rows:
+            w.writerow(["" if getattr(r, c) is None else getattr(r, c) for c in cols])
+    fb = Path(feedback_dir) if feedback_dir else out.with_name(out.stem + "_feedback")
+    fb.mkdir(parents=True, exist_ok=True)
+    by_student: dict[str, list[GradeRow]] = {}
+    for r in rows:
+        by_student.setdefault(r.student, []).append(r)
+    for student, rs in by_student.items():
+        n_pass = sum(r.verdict == "pass" for r in rs)
+        n_ex = sum(r.exercise != "-" for r in rs)
+        lines = [f"# Feedback for {student} (unit {rs[0].unit})", "",
+                 f"{n_pass} of {n_ex} exercises pass.", ""]
+        lines += [f"- Lab {r.lab}, exercise {r.exercise}: **{r.verdict}**. {r.feedback}"
+                  for r in rs]
+        (fb / f"{student}.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+

@@ -1,0 +1,147 @@
+"""The Popov criterion for a SISO loop with one sector nonlinearity."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import control as ct
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.optimize import minimize_scalar
+
+from ndclab.nonlinear.charloci import check_omega, default_omega, eval_ss, minimal_realization
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+__all__ = ["PopovResult", "popov_criterion"]
+
+
+@dataclass(frozen=True)
+class PopovResult:
+    """Outcome of the Popov criterion for a time-invariant psi in the sector [0, k].
+
+    Attributes
+    ----------
+    passed : bool
+        Some q >= 0 satisfies 1/k + Re[(1 + j w q) G(jw)] > 0 for all w on the grid.
+    k : float
+        Upper sector bound.
+    omega : ndarray
+        Frequencies (rad/s).
+    x, y : ndarray
+        Popov plot: x = Re G(jw), y = w Im G(jw); the condition reads x - q y > -1/k.
+    q_min, q_max : float
+        Feasible q form the open interval (q_min, q_max) (q_max may be inf; empty when
+        q_min >= q_max).
+    q : float
+        The feasible q with the largest clearance (nan when infeasible).
+    k_max : float
+        Largest Popov sector bound: sup over q >= 0 of the admissible k (inf if unbounded).
+    q_k_max : float
+        The q attaining `k_max`.
+    """
+
+    passed: bool
+    k: float
+    omega: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    q_min: float
+    q_max: float
+    q: float
+    k_max: float
+    q_k_max: float
+
+    def plot(self, ax: Axes | None = None) -> Axes:
+        """Draw the Popov plot with the Popov line (see `stabplots.plot_popov`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None draws on the current axes (``plt.gca()``).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn on.
+        """
+        from ndclab.nonlinear.stabplots import plot_popov
+
+        return plot_popov(self, ax=ax)
+
+
+def _popov_line_max(x: np.ndarray, y: np.ndarray, q_hi: float) -> tuple[float, float]:
+    """Maximize the concave f(q) = min_w (x - q y) over 0 <= q <= q_hi; return (q, f)."""
+    qs = np.concatenate([[0.0], np.logspace(np.log10(q_hi) - 12, np.log10(q_hi), 241)])
+    f = np.array([np.min(x - q * y) for q in qs])
+    i = int(np.argmax(f))
+    lo, hi = qs[max(i - 1, 0)], qs[min(i + 1, qs.size - 1)]
+    if hi > lo:
+        r = minimize_scalar(lambda q: -np.min(x - q * y), bounds=(lo, hi), method="bounded",
+                            options={"xatol": 1e-10 * hi})
+        if -r.fun > f[i]:
+            return float(r.x), float(-r.fun)
+    return float(qs[i]), float(f[i])
+
+
+def popov_criterion(G: ct.StateSpace | ct.TransferFunction, k: float, *,
+                    omega: ArrayLike | None = None) -> PopovResult:
+    """Popov criterion (Khalil Thm 7.3) for y = G u, u = -psi(y), psi in [0, k], time invariant.
+
+    G must be SISO, strictly proper and Hurwitz (integrators are not handled). The condition
+    1/k + Re G(jw) - q w Im G(jw) > 0 is linear in q at each w, so the feasible q is an
+    interval, computed exactly on the frequency grid.
+
+    Parameters
+    ----------
+    G : control.StateSpace or control.TransferFunction
+        SISO, strictly proper, Hurwitz continuous-time linear part.
+    k : float
+        Upper bound of the sector [0, k] of psi, positive and finite.
+    omega : array_like or None
+        Frequency grid in rad/s, 1-D, >= 0 and increasing; None uses a 4000-point log grid
+        set by the poles of G. The point w = 0 is always added.
+
+    Returns
+    -------
+    PopovResult
+        Feasible interval of the Popov multiplier q, the largest Popov sector bound and the
+        Popov-plot data.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> r = popov_criterion(ct.tf([1], [1, 3, 3, 1]), 6.0)  # Popov sector of 1/(s+1)^3 is [0, 8)
+    >>> r.passed, round(r.k_max, 2), round(r.q_k_max, 1)
+    (True, 8.0, 1.0)
+    """
+    if not isinstance(G, (ct.StateSpace, ct.TransferFunction)):
+        raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
+    k = float(k)
+    if not (np.isfinite(k) and k > 0):
+        raise ValueError(f"{k=} must be positive and finite")
+    S = minimal_realization(G)
+    poles = np.linalg.eigvals(S.A) if S.nstates else np.zeros(0)
+    if np.any(poles.real >= 0):
+        raise ValueError(f"G must be Hurwitz for the Popov criterion, poles={poles.tolist()}")
+    if np.abs(S.D).max() > 0:
+        raise ValueError(f"G must be strictly proper, D={S.D.tolist()}")
+    w = default_omega(poles, 4000) if omega is None else check_omega(omega)
+    w = np.concatenate([[0.0], w[w > 0]])
+    g = eval_ss(S.A, S.B, S.C, S.D, 1j * w)[:, 0, 0]
+    x, y = g.real, w * g.imag
+    a, c = 1.0 / k + x, -y  # condition a + q c > 0
+    tiny = 1e-14 * max(1.0, np.abs(c).max())
+    pos, neg, zer = c > tiny, c < -tiny, np.abs(c) <= tiny
+    q_min = max(0.0, float(np.max(-a[pos] / c[pos], initial=-np.inf)))
+    q_max = float(np.min(a[neg] / -c[neg], initial=np.inf))
+    ok = bool(q_min < q_max and np.all(a[zer] > 0))
+    # the clearance 1/k + min_w (x - q y) is concave in q; its maximizer gives q and k_max
+    q_k, f_k = _popov_line_max(x, y, 1e4 / max(w[1], 1e-12))
+    k_max = -1.0 / f_k if f_k < 0 else np.inf
+    return PopovResult(passed=ok, k=k, omega=w, x=x, y=y, q_min=q_min, q_max=q_max,
+                       q=q_k if ok else np.nan, k_max=float(k_max), q_k_max=q_k)

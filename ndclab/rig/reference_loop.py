@@ -1,0 +1,72 @@
+"""The rig's ideal sampled loop simulated through python-control, a reference for its kernel."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import control
+import numpy as np
+
+from ndclab.rig.controllers import Controller
+from ndclab.rig.ecp205 import plant_ss
+from ndclab.rig.hardware import Imperfections
+from ndclab.rig.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from ndclab.rig.apparatus import Rig
+
+__all__ = ["simulate_python_control"]
+
+
+def simulate_python_control(rig: Rig, controller: Controller, trajectory: Trajectory,
+                            duration_s: float | None = None) -> np.ndarray:
+    """Simulate the same ideal sampled loop through python-control, as a reference.
+
+    The plant is ``control.c2d(plant_ss(rig.params), Ts, 'zoh')``, the controller its
+    discrete `StateSpace`, joined by ``control.interconnect`` and simulated with
+    ``control.input_output_response``. Returns ``(n_disks + 1, n)``: positions and effort.
+
+    Parameters
+    ----------
+    rig : Rig
+        The apparatus; it must have ``Imperfections.ideal()`` and ``servo_multiple == 1``.
+    controller : Controller
+        The controller, compiled at ``rig.Ts`` (not a `Callback`).
+    trajectory : Trajectory
+        The reference (counts).
+    duration_s : float or None
+        Length of the simulation (s); None uses ``trajectory.duration_s``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(n_disks + 1, n_steps)``: the disk positions (counts, unquantized) then the
+        control effort, at ``t = k * rig.Ts``.
+    """
+    imp = rig.imperfections
+    if imp != Imperfections.ideal() or rig.servo_multiple != 1:
+        raise ValueError("simulate_python_control needs Imperfections.ideal() and servo_multiple=1")
+    n = rig.params.n_disks
+    Ts = rig.Ts
+    if not isinstance(controller, Controller):  # the message of Rig.run's check
+        raise TypeError(
+            f"controller={controller!r} must be a PID, GeneralForm, StateFeedback, OpenLoop "
+            "or Callback"
+        )
+    cc = controller.compile(Ts, n)
+    P = control.c2d(plant_ss(rig.params), Ts, method="zoh")
+    P = control.ss(P.A, P.B, P.C, P.D, Ts, inputs=["u"], outputs=[f"y{i + 1}" for i in range(n)])
+    nc = cc.Ac.shape[0]
+    cols = list(range(n + 1))
+    names = ["r"] + [f"y{i + 1}" for i in range(n)]
+    if nc:
+        C = control.ss(cc.Ac, cc.Bc[:, cols], cc.Cc.reshape(1, nc), cc.Dc[cols].reshape(1, -1),
+                       Ts, inputs=names, outputs=["u"])
+    else:
+        C = control.ss([], [], [], cc.Dc[cols].reshape(1, -1), Ts, inputs=names, outputs=["u"])
+    loop = control.interconnect([P, C], inplist=["r"], outlist=P.output_labels + ["u"])
+    T = trajectory.duration_s if duration_s is None else duration_s
+    t = np.arange(int(round(T / Ts))) * Ts
+    r = trajectory.sample(t)
+    resp = control.input_output_response(loop, t, r)
+    return np.asarray(resp.outputs)
