@@ -17,8 +17,9 @@ export JUPYTER_ALLOW_ROOT := 1
 UNIT     ?=
 WORK     ?= work
 LAB_PORT ?= 8888
+LAB_ARGS ?=
 
-.PHONY: help book test lint unit nbval notebooks bench clean site-test lab lab-folder
+.PHONY: help book test lint unit nbval notebooks bench clean site-test lab lab-folder lab-smoke
 
 help:
 	@echo "make book       build the course site into book/_build/html (EDITION=instructor|student)"
@@ -95,8 +96,12 @@ lab-folder: $(VENV)/.stamp-lab
 	$(PY) -m ndclab lab $(WORK) $(if $(UNIT),--unit $(UNIT))
 
 lab: lab-folder
-	cd $(WORK) && ../$(VENV)/bin/jupyter lab --no-browser --port $(LAB_PORT) \
-	    --ServerApp.allow_root=True --ServerApp.root_dir=.
+	cd $(WORK) && $(CURDIR)/$(VENV)/bin/jupyter lab --no-browser --port $(LAB_PORT) \
+	    --ServerApp.allow_root=True --ServerApp.root_dir=. $(LAB_ARGS)
+
+# CI: `make lab` on a fresh folder serves the student notebooks (then it is stopped)
+lab-smoke: $(VENV)/.stamp-lab
+	$(PY) tests/smoke_lab.py
 
 clean:
 	rm -rf book/_build book/labs

@@ -29,7 +29,7 @@ import nbformat
 from ndclab.course.exercises import Exercise, exercises, is_exercise
 
 __all__ = ["GradeRow", "MARK", "answer_key", "check_values", "export_answers",
-           "grade_notebook", "grade_submissions", "read_roster", "set_unit_line",
+           "grade_notebook", "run_submission", "grade_submissions", "read_roster", "set_unit_line",
            "write_grades"]
 
 MARK = "NDCLAB-ANSWERS"
@@ -245,22 +245,20 @@ def _kernel_spec(root: Path, workdir: Path, mem_mb: int, cpu_s: int,
     return str(root / "kernels")
 
 
-def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, list[Exercise]],
-                   *, timeout_s: int = 120, mem_mb: int = 4096, cpu_s: int = 600,
-                   hide: Iterable[Path] = (), readonly: Iterable[Path] = (Path("/"),)
-                   ) -> list[GradeRow]:
-    """Execute one submitted notebook for `unit` and grade its exercises.
+def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exercise], *,
+                   timeout_s: int = 120, mem_mb: int = 4096, cpu_s: int = 600,
+                   hide: Iterable[Path] = (), readonly: Iterable[Path] = (Path("/"),),
+                   workdir: Path | None = None) -> tuple[dict[str, dict], str]:
+    """Execute a student notebook for `unit` in the sandbox and capture its answer values.
 
     Parameters
     ----------
-    path : pathlib.Path
-        The submitted notebook, named like the lab (``02_rigid_body_pd_pid.ipynb``).
-    student : str
-        Student id (for the rows).
+    nb : nbformat.NotebookNode
+        The student's notebook (its ``UNIT`` line is overwritten with `unit`).
     unit : int or None
-        The student's unit, imposed on the notebook's ``UNIT`` line.
-    key : dict
-        :func:`answer_key` of the instructor labs.
+        The unit imposed.
+    exs : list of Exercise
+        The lab's exercises (from the instructor notebook).
     timeout_s : int
         Per-cell time limit (s); a cell that runs longer stops the notebook there (the
         exercises after it are "missing").
@@ -268,28 +266,23 @@ def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, li
         Memory (address space, MiB) and CPU-time (s) limits of the kernel.
     hide, readonly : iterable of pathlib.Path
         Folders hidden from (or read-only for) the kernel, when running as root; by default
-        the whole file system is read-only for it but for its own temporary folder.
+        the whole file system is read-only for it but for its working folder.
+    workdir : pathlib.Path, optional
+        Working folder to use (and keep), e.g. to run Lab 01 then Lab 02 in one folder; by
+        default a fresh temporary folder, deleted afterwards.
 
     Returns
     -------
-    list of GradeRow
-        One row per exercise of the lab; one ``"-"`` row when the notebook cannot be run.
+    tuple
+        ``({exercise id: {name: value}}, problem)``; `problem` is "" when the notebook ran
+        to its end.
     """
     from jupyter_client import AsyncKernelManager
     from jupyter_client.kernelspec import KernelSpecManager
+    from jupyter_core.utils import run_sync
     from nbclient import NotebookClient
     from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
-    m = _LAB_FILE.match(path.name)
-    lab = m.group("lab") if m else "??"
-    if lab not in key:
-        return [GradeRow(student, unit, lab, "-", "error", f"{path.name} is not a lab of the key")]
-    exs = key[lab]
-    try:
-        nb = nbformat.read(path, as_version=4)
-    except Exception as exc:  # noqa: BLE001 - any unreadable file is reported, not raised
-        return [GradeRow(student, unit, lab, "-", "error",
-                         f"not a readable notebook: {type(exc).__name__}: {exc}"[:300])]
     nb = set_unit_line(nb, unit)
     ids = {ex.id: ex for ex in exs}
     cells = []
@@ -304,8 +297,8 @@ def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, li
     problem = ""
     with tempfile.TemporaryDirectory(prefix="ndclab-grade-") as tmp:
         root = Path(tmp)
-        work = root / "work"
-        work.mkdir()
+        work = Path(workdir) if workdir is not None else root / "work"
+        work.mkdir(parents=True, exist_ok=True)
         if os.geteuid() == 0:
             os.chmod(root, 0o755)
         ksm = KernelSpecManager(kernel_dirs=[_kernel_spec(root, work, mem_mb, cpu_s, hide,
@@ -313,7 +306,7 @@ def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, li
         km = AsyncKernelManager(kernel_name="ndclab-sandbox", kernel_spec_manager=ksm)
         env = {k: v for k, v in os.environ.items() if not k.startswith(("NDCLAB_", "JPY_"))}
         env.update(HOME=str(work), MPLBACKEND="agg", PYDEVD_DISABLE_FILE_VALIDATION="1",
-                   MPLCONFIGDIR=str(work / ".matplotlib"))
+                   MPLCONFIGDIR=str(work / ".matplotlib"), NDCLAB_WORK=str(work))
         client = NotebookClient(nb, km=km, timeout=timeout_s, allow_errors=True,
                                 kernel_name="ndclab-sandbox",
                                 resources={"metadata": {"path": str(work)}})
@@ -327,10 +320,8 @@ def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, li
             problem = f"execution stopped: {type(exc).__name__}: {exc}"[:300]
         finally:
             if km.has_kernel:
-                from jupyter_core.utils import run_sync
-
                 run_sync(km.shutdown_kernel)(now=True)
-    captured = {}
+    captured: dict[str, dict] = {}
     for cell in nb.cells:
         if "ndclab_capture" not in cell.metadata:
             continue
@@ -343,6 +334,42 @@ def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, li
                         captured[ex_id] = json.loads(payload)
                     except json.JSONDecodeError:
                         pass
+    return captured, problem
+
+
+def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, list[Exercise]],
+                   **kw: Any) -> list[GradeRow]:
+    """Execute one submitted notebook for `unit` and grade its exercises.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The submitted notebook, named like the lab (``02_rigid_body_pd_pid.ipynb``).
+    student : str
+        Student id (for the rows).
+    unit : int or None
+        The student's unit, imposed on the notebook's ``UNIT`` line.
+    key : dict
+        :func:`answer_key` of the instructor labs.
+    **kw
+        Limits and folders, passed to :func:`run_submission`.
+
+    Returns
+    -------
+    list of GradeRow
+        One row per exercise of the lab; one ``"-"`` row when the notebook cannot be run.
+    """
+    m = _LAB_FILE.match(path.name)
+    lab = m.group("lab") if m else "??"
+    if lab not in key:
+        return [GradeRow(student, unit, lab, "-", "error", f"{path.name} is not a lab of the key")]
+    exs = key[lab]
+    try:
+        nb = nbformat.read(path, as_version=4)
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is reported, not raised
+        return [GradeRow(student, unit, lab, "-", "error",
+                         f"not a readable notebook: {type(exc).__name__}: {exc}"[:300])]
+    captured, problem = run_submission(nb, unit, exs, **kw)
     rows = []
     for ex in exs:
         if ex.id not in captured:

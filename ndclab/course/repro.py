@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import os
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -210,8 +211,12 @@ class ReproTable:
         """
         return "\n".join(r.line() for r in self.rows)
 
-    def write(self, directory: str | Path | None = None) -> Path:
+    def write(self, directory: str | Path | None = None) -> Path | None:
         """Write the table as CSV (columns :data:`COLUMNS`) and return its path.
+
+        Running a lab writes no tracked file: into the default folder the table is written
+        only when the environment variable ``NDCLAB_WRITE_REPRO`` is ``1`` (``make
+        notebooks`` sets it); otherwise nothing is written and None is returned.
 
         Parameters
         ----------
@@ -220,9 +225,11 @@ class ReproTable:
 
         Returns
         -------
-        pathlib.Path
-            ``<directory>/<lab>.csv``.
+        pathlib.Path or None
+            ``<directory>/<lab>.csv``, or None when nothing was written.
         """
+        if directory is None and os.environ.get("NDCLAB_WRITE_REPRO") != "1":
+            return None
         out_dir = Path(directory) if directory is not None else reproduction_dir()
         out_dir.mkdir(parents=True, exist_ok=True)
         path = out_dir / f"{self.lab}.csv"

@@ -78,6 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     os.environ.pop("MPLBACKEND", None)  # the kernel must use the inline backend
     os.environ.setdefault("PYTHONHASHSEED", "0")
+    os.environ["NDCLAB_WRITE_REPRO"] = "1"  # the reproduction tables are written by this tool
     notebooks: list[Path] = []
     for p in args.paths:
         notebooks += sorted(p.glob("[0-9][0-9]_*.ipynb")) if p.is_dir() else [p]
