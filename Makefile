@@ -1,5 +1,6 @@
 # ndclab: two commands do all of the set-up on a fresh machine.
-#   make book   -> .venv with the [book] extra, executes every lab, builds book/_build/html
+#   make book   -> .venv with the [book] extra, builds book/_build/html from the stored outputs
+#                  (EXECUTE=1: re-execute every lab first)
 #   make test   -> .venv with the [test] extra, ruff + library tests + strict nbval over labs/
 # Both are idempotent; the venv is (re)installed only when pyproject.toml or constraints.txt change.
 
@@ -64,7 +65,11 @@ notebooks: $(VENV)/.stamp-test
 bench: $(VENV)/.stamp-test
 	@for b in bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
-book: $(VENV)/.stamp-book
+EXECUTE  ?=
+
+# The site is built from the labs' stored outputs (checked by nbval in `make test`), in well
+# under a minute; EXECUTE=1 re-executes every lab first (`make notebooks`, minutes).
+book: $(VENV)/.stamp-book $(if $(EXECUTE),notebooks)
 	$(PY) -m ndclab.course.build.stage_book --edition $(EDITION) labs book/labs
 	$(VENV)/bin/jupyter-book build book -W -n --keep-going
 	$(PY) -m ndclab.course.build.check_site book/_build/html --edition $(EDITION)

@@ -7,7 +7,7 @@ only_build_toc_files: true
 exclude_patterns: [_build, "**.ipynb_checkpoints", README.md]
 
 execute:
-  execute_notebooks: force      # every lab is executed at build time
+  execute_notebooks: "off"      # built from the stored, nbval-verified outputs (make book EXECUTE=1 re-executes)
   timeout: 300
   allow_errors: false
   run_in_temp: false

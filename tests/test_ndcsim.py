@@ -301,3 +301,18 @@ def test_algebraic_loop_solve_inverts_h(ndc_loop):
     got = np.array([K.solve_u(vi, bank.breakpoints, bank.h_at_breakpoints, bank.outer_slope)
                     for vi in v])
     np.testing.assert_allclose(got, u, rtol=0, atol=1e-14)
+
+
+def test_cached_mechanism_loop_knows_the_mechanism_kernel_source():
+    # run_mech inlines the mechanism step but numba's cache keys on _ndc_kernel.py only: the
+    # hash recorded there must be that of mechanism_kernel.py, so an edit of the kernel forces
+    # an edit (and a recompilation) of the cached loop
+    import hashlib
+    from pathlib import Path
+
+    from ndclab.nonlinear import _ndc_kernel, mechanism_kernel
+
+    digest = hashlib.sha256(Path(mechanism_kernel.__file__).read_bytes()).hexdigest()[:16]
+    assert _ndc_kernel.MECHANISM_KERNEL_SHA256 == digest, (
+        "mechanism_kernel.py changed: set MECHANISM_KERNEL_SHA256 in _ndc_kernel.py to "
+        f"{digest!r} so that the cached run_mech is recompiled")

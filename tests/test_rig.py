@@ -388,3 +388,17 @@ def test_batch_runs_are_bit_identical_to_single_runs_and_read_only():
         np.testing.assert_array_equal(b.control_v, single.control_v)
         for arr in (b.t, b.reference, b.encoders, b.control_v, b.disturbance_v):
             assert not arr.flags.writeable
+
+
+def test_bad_switches_and_encoders_are_refused():
+    # ECP issue #15 items 9, 10: a string "False" used to leave saturation on; an encoder the
+    # plant does not have ran open loop to 45,655 counts
+    with pytest.raises(TypeError, match="dac_saturation='False' must be True or False"):
+        Imperfections(dac_saturation="False")
+    with pytest.raises(TypeError, match="volts='no' must be True or False"):
+        OpenLoop(volts="no")
+    with pytest.raises(ValueError, match="Ts=True must be positive"):
+        Rig(Ts=True)
+    with pytest.raises(ValueError, match="reads encoder 3, but the plant has 2 disk"):
+        Rig(config=2).run(PID(kp=0.1, encoder=3), step(100, dwell_s=0.1))
+    assert not Rig(config=2).run(PID(kp=0.1, encoder=2), step(100, dwell_s=0.1)).aborted

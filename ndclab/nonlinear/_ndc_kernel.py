@@ -135,10 +135,14 @@ def run_linear(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope
     return -1
 
 
-# This loop inlines the mechanism step of nonlinear.mechanism_kernel.  numba keys its on-disk cache
-# on the caller's file only, so a cached run_mech would keep a stale copy of that step after a
-# change there; it is therefore not cached (about 1 s of compilation per process).
-@njit(cache=False)
+# This loop inlines the mechanism step of nonlinear.mechanism_kernel.  numba keys its on-disk
+# cache on the caller's file only, so the hash of that file is written here: a change there
+# must update MECHANISM_KERNEL_SHA256 (tests/test_ndcsim.py checks it), which changes this file
+# and so invalidates the cached run_mech (5-8 s of compilation saved at every kernel start).
+MECHANISM_KERNEL_SHA256 = "568a9ca4d8b5582b"
+
+
+@njit(cache=True)
 def run_mech(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope, p, xm0, d, blowup,
              y_out, u_out, b_out):
     """Run the closed loop with the nonlinear mechanism of ``nonlinear.mechanism_kernel``.

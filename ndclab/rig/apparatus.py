@@ -81,7 +81,8 @@ class Rig:
     coulomb_nm: tuple[float, float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.Ts, int | float) and math.isfinite(self.Ts) and self.Ts > 0):
+        if isinstance(self.Ts, bool) or not (isinstance(self.Ts, int | float)
+                                             and math.isfinite(self.Ts) and self.Ts > 0):
             raise ValueError(f"Ts={self.Ts!r} must be positive")
         if isinstance(self.servo_multiple, bool) or not isinstance(self.servo_multiple, int):
             raise TypeError(f"servo_multiple={self.servo_multiple!r} must be an int")
@@ -311,7 +312,12 @@ def _compile(controller: object, Ts: float, n_disks: int) -> CompiledController:
             f"controller={controller!r} must be a PID, GeneralForm, StateFeedback, OpenLoop "
             "or Callback"
         )
-    return controller.compile(Ts, n_disks)
+    cc = controller.compile(Ts, n_disks)
+    reads = np.flatnonzero(np.any(cc.Bc[:, 1:] != 0, axis=0) | (cc.Dc[1:] != 0)) + 1
+    if reads.size and reads.max() > n_disks:
+        raise ValueError(f"controller={controller!r} reads encoder {int(reads.max())}, but the "
+                         f"plant has {n_disks} disk(s): use an encoder of 1..{n_disks}")
+    return cc
 
 
 @functools.lru_cache(maxsize=256)

@@ -414,6 +414,9 @@ class OpenLoop:
     gain: float = 1.0
 
     def __post_init__(self) -> None:
+        if not isinstance(self.volts, bool | np.bool_):
+            raise TypeError(f"volts={self.volts!r} must be True or False")
+        object.__setattr__(self, "volts", bool(self.volts))
         object.__setattr__(self, "gain", _real(self.gain, "gain"))
 
     def compile(self, Ts: float, n_disks: int = 3) -> CompiledController:

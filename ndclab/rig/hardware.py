@@ -92,6 +92,12 @@ class Imperfections:
     drive_torque_limit_nm: float | None = None
 
     def __post_init__(self) -> None:
+        for name in ("dac_saturation", "dac_quantization", "encoder_quantization",
+                     "computation_delay"):
+            value = getattr(self, name)
+            if not isinstance(value, bool | np.bool_):
+                raise TypeError(f"{name}={value!r} must be True or False")
+            object.__setattr__(self, name, bool(value))
         c = tuple(float(x) for x in np.broadcast_to(np.asarray(self.coulomb_nm, float), (3,)))
         object.__setattr__(self, "coulomb_nm", c)
         for name in ("breakaway_ratio", "cogging_nm", "ripple_fraction", "amp_lag_s",
