@@ -455,3 +455,15 @@ def test_sustained_oscillation():
     assert not sustained_oscillation(t, 100 * np.exp(-0.8 * t) * np.sin(2 * np.pi * 3 * t))
     with pytest.raises(ValueError, match="early_s"):
         sustained_oscillation(t[:2500], grow[:2500])
+
+
+def test_margins_report_closed_loop_stability():
+    # issue #15 item 2: L = 2000 (0.5 s + 1) / (s (s + 0.7)(s^2 + 0.5 s + 260)) gives
+    # gm -17.8 dB, pm +74.4 deg while the closed loop has poles at +1.65 +- 16.3j (Routh)
+    s = control.tf("s")
+    L = 2000 * (0.5 * s + 1) / (s * (s + 0.7) * (s**2 + 0.5 * s + 260))
+    m = loop_margins(L)
+    assert m.closed_loop_stable is False
+    assert np.any(control.feedback(L, 1).poles().real > 1.0)
+    assert loop_margins(control.tf([1.0], [1.0, 1.0, 0.0])).closed_loop_stable is True
+    assert loop_margins(control.c2d(control.tf([1.0], [1.0, 1.0, 0.0]), 0.1)).closed_loop_stable

@@ -239,3 +239,16 @@ def test_importer_bracketed_rows_and_commas(tmp_path):
     run = read_ecp_export(p)
     np.testing.assert_allclose(run.enc(1), [5, 6, 7], atol=0)
     np.testing.assert_allclose(run.control_v, [0.1, 0.2, 0.3], atol=0)
+
+
+def test_csv_round_trip_of_awkward_metadata(tmp_path):
+    # issue #15 item 15: a non-string key crashed to_csv; the rig's weights came back as lists
+    from ndclab.rig import Rig, step
+    from ndclab.rig.controllers import PID
+
+    run = Rig(config=1, weights=((1, 2, 0.05),)).run(PID(kp=0.1, kd=0.016), step(100, dwell_s=0.2))
+    run2 = Run(run.t, run.reference, run.encoders, run.control_v, run.disturbance_v,
+               meta={**run.meta, 3: "three"})
+    back = Run.from_csv(run2.to_csv(tmp_path / "r.csv"))
+    assert back.meta["weights"] == ((1, 2, 0.05),)
+    assert back.meta["3"] == "three"

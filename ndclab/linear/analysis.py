@@ -49,6 +49,11 @@ class Margins:
     all_gm_db, all_phase_crossovers_hz : tuple of float
         Every -180 deg crossing python-control finds (``returnall=True``), including one at
         DC (0 Hz) when ``L(0)`` is finite and negative (a real closed-loop pole reaching 0).
+    closed_loop_stable : bool or None
+        Whether the unity negative-feedback loop ``L/(1+L)`` is stable (poles in the open
+        left half plane, or inside the unit circle for a discrete loop); None for
+        frequency-response data. **Margins mean nothing when it is False**: a negative
+        ``gm_db`` then does not describe a tolerated gain reduction.
     """
 
     gm_db: float
@@ -57,6 +62,7 @@ class Margins:
     gain_crossover_hz: float
     all_gm_db: tuple = ()
     all_phase_crossovers_hz: tuple = ()
+    closed_loop_stable: bool | None = None
 
 
 def loop_margins(L: control.LTI) -> Margins:
@@ -88,9 +94,14 @@ def loop_margins(L: control.LTI) -> Margins:
     hz = [float(w) / (2 * math.pi) if np.isfinite(w) else math.nan for w in (wpc, wgc)]
     gms, _, _, wpcs, _, _ = control.stability_margins(L, returnall=True)
     keep = [(g, w) for g, w in zip(gms, wpcs, strict=True) if g > 1e-12]  # drop |L(0)| = inf
+    stable = None
+    if not isinstance(L, control.FrequencyResponseData):
+        poles = control.feedback(L, 1).poles()
+        stable = bool(np.all(np.abs(poles) < 1.0) if L.isdtime() else np.all(poles.real < 0))
     return Margins(gm_db=gm_db, pm_deg=pm, phase_crossover_hz=hz[0], gain_crossover_hz=hz[1],
                    all_gm_db=tuple(20 * math.log10(g) for g, _ in keep),
-                   all_phase_crossovers_hz=tuple(float(w) / (2 * math.pi) for _, w in keep))
+                   all_phase_crossovers_hz=tuple(float(w) / (2 * math.pi) for _, w in keep),
+                   closed_loop_stable=stable)
 
 
 @dataclass(frozen=True)

@@ -294,7 +294,8 @@ class Run:
         )
         header = "\n".join([
             CSV_MAGIC,
-            "# meta: " + json.dumps(self.meta, default=_json_default, sort_keys=True),
+            "# meta: " + json.dumps({str(k): v for k, v in self.meta.items()},
+                                    default=_json_default, sort_keys=True),
             "# abort: " + json.dumps(abort),
             ",".join(CSV_COLUMNS),
         ])
@@ -348,7 +349,7 @@ class Run:
         return cls(
             d[0], d[1], d[2:5], d[5], d[6],
             abort=None if abort is None else Abort(**abort),
-            meta=_json_restore(meta),
+            meta=_restore_meta(meta),
         )
 
 
@@ -376,6 +377,14 @@ def _json_restore(obj: Any) -> Any:
     if isinstance(obj, list):
         return [_json_restore(v) for v in obj]
     return obj
+
+
+def _restore_meta(meta: dict) -> dict:
+    """JSON metadata back to Python: trajectories rebuilt, the rig's weights as tuples."""
+    out = _json_restore(meta)
+    if isinstance(out.get("weights"), list):
+        out["weights"] = tuple(tuple(w) for w in out["weights"])
+    return out
 
 
 def _parse_header_json(line: str, prefix: str, path: Path, lineno: int) -> Any:
