@@ -399,6 +399,10 @@ def test_bad_switches_and_encoders_are_refused():
         OpenLoop(volts="no")
     with pytest.raises(ValueError, match="Ts=True must be positive"):
         Rig(Ts=True)
+    with pytest.raises(ValueError, match="unit=-1 must be a non-negative int"):
+        Rig(unit=-1)
+    with pytest.raises(TypeError, match="unit='42' must be an int"):
+        Rig(unit="42")
     with pytest.raises(ValueError, match="reads encoder 3, but the plant has 2 disk"):
         Rig(config=2).run(PID(kp=0.1, encoder=3), step(100, dwell_s=0.1))
     assert not Rig(config=2).run(PID(kp=0.1, encoder=2), step(100, dwell_s=0.1)).aborted

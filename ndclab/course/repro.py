@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import csv
-import os
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 

@@ -91,6 +91,8 @@ class Rig:
         unit = self.unit
         if unit is not None and (isinstance(unit, bool) or not isinstance(unit, int)):
             raise TypeError(f"unit={self.unit!r} must be an int or None")
+        if unit is not None and unit < 0:
+            raise ValueError(f"unit={unit!r} must be a non-negative int (or None)")
         if not isinstance(self.imperfections, Imperfections):
             raise TypeError(f"imperfections={self.imperfections!r} must be Imperfections")
         if not isinstance(self.limits, SafetyLimits):
