@@ -4,8 +4,7 @@ The paper's surrogate voice coil (``ndclab.obrien2019.Mechanism``) is one such m
 object with ``params_array(dt)`` and ``initial_state()`` (the :class:`KernelMechanism`
 protocol) can be run by the NDC simulator.
 
-Calling convention (for closed-loop kernels written elsewhere, e.g. the NDC simulator)
--------------------------------------------------------------------------------------
+**Calling convention** (for closed-loop kernels written elsewhere, e.g. the NDC simulator).
 Build the plain arrays once, in Python::
 
     p = mech.params_array(dt)        # float64 vector, layout below; dt = sample period (s)
@@ -28,6 +27,7 @@ State ``x = [q, v, z, r_1..r_nr]``: mass position q (m), velocity v (m/s), Dahl 
 spring zero-pole pair, high-frequency modes), driven by the sensed position ks*q.
 
 Integration, per period, ``n_sub`` sub-steps of h = dt/n_sub:
+
 * LuGre friction without micro-damping (sigma1 = 0; the viscous term is in c), i.e. a Dahl
   model whose level has a Stribeck breakaway, g(v) = Fc + (Fs - Fc) exp(-(v/vs)^2), updated
   implicitly in |v|:  z <- (z + v h) / (1 + sigma0 |v| h / g(v)),

@@ -2,7 +2,7 @@
 
 O'Brien & O'Brien (2019) print their compensators as pole-zero tables that are not available;
 everything here is a **surrogate** rebuilt from the properties the text states (see the
-docstrings), kept apart from the generic machinery of :mod:`ndclab.nonlinear`.
+docstrings), kept apart from the generic machinery of ``ndclab.nonlinear``.
 """
 
 from __future__ import annotations
