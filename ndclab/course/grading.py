@@ -151,8 +151,8 @@ def export_answers(values: dict[str, Any]) -> str:
     Parameters
     ----------
     values : dict
-        ``{name: value}`` of one exercise; numbers and arrays are kept, anything else is
-        described by its type.
+        ``{name: value}`` of one exercise; numbers, arrays and short strings (word answers)
+        are kept, anything else is described by its type.
 
     Returns
     -------
@@ -161,14 +161,16 @@ def export_answers(values: dict[str, Any]) -> str:
 
     Examples
     --------
-    >>> export_answers({"kp": 0.1, "K": [1, 2], "x": None, "s": "abc"})
-    '{"kp": 0.1, "K": [1.0, 2.0], "x": null, "s": {"__type__": "str"}}'
+    >>> export_answers({"kp": 0.1, "K": [1, 2], "x": None, "s": "pass", "b": True})
+    '{"kp": 0.1, "K": [1.0, 2.0], "x": null, "s": "pass", "b": {"__type__": "bool"}}'
     """
     import numpy as np
 
     def one(v):
         if v is None:
             return None
+        if isinstance(v, str) and len(v) <= 100:
+            return v  # a word answer (a choice)
         if isinstance(v, bool) or isinstance(v, str | bytes | dict):
             return {"__type__": type(v).__name__}
         try:
