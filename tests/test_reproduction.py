@@ -78,3 +78,13 @@ def test_readme_summary_is_up_to_date():
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     expected = readme_block(load_tables(ROOT / "data" / "reproduction"))
     assert expected in readme, "README reproduction summary is stale: run `make notebooks`"
+
+
+def test_tables_live_in_the_checkout_data_folder():
+    # the tables are written next to the book's report, not next to the running notebook
+    from pathlib import Path
+
+    from ndclab.course.repro import reproduction_dir
+
+    root = Path(__file__).resolve().parents[1]
+    assert reproduction_dir() == root / "data" / "reproduction"

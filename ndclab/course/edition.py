@@ -37,8 +37,8 @@ SOLUTION_TAG = "solution"
 DROPPED_TAGS = frozenset({"remove-cell", "repro"})
 _CHECK_MARK = "# check:"
 _UNIT_LINE = re.compile(r"^UNIT\s*=.*$", re.M)
-_QUESTION = re.compile(r"^\s*\*\*(?P<label>(?:Optional exercise |Question )?[A-Z0-9][\w.]*)\.?\*\*",
-                       re.M)
+_QUESTION = re.compile(
+    r"^\s*\*\*(?P<label>(?:Optional exercise |Question )?[A-Z0-9]{1,2})[.):]", re.M)
 
 
 class EditionError(ValueError):

@@ -255,7 +255,7 @@ def reproduction_dir() -> Path:
         ``<checkout>/data/reproduction`` when the package runs from a source checkout (a
         ``pyproject.toml`` and a ``data`` folder next to it), else ``./data/reproduction``.
     """
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     if (root / "pyproject.toml").is_file() and (root / "data").is_dir():
         return root / "data" / "reproduction"
     return Path.cwd() / "data" / "reproduction"
