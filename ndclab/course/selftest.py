@@ -13,6 +13,7 @@ import argparse
 import ast
 import copy
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -109,7 +110,8 @@ def selftest(lab: str | Path, unit: int | None, *,
         The unit.
     workdir : pathlib.Path, optional
         Working folder to run in (kept; e.g. shared by Labs 01 and 02 for the identified
-        model); default a temporary one.
+        model). By default a temporary one, in which, for Labs 02-10 and a unit, Lab 01
+        runs first (as a student would: they design from the model Lab 01 identified).
 
     Returns
     -------
@@ -118,9 +120,16 @@ def selftest(lab: str | Path, unit: int | None, *,
         per exercise.
     """
     lab = Path(lab)
+    number = int(lab.name[:2])
+    first = sorted(lab.parent.glob("01_*.ipynb"))
+    if 2 <= number <= 10 and unit is not None and first and workdir is None:
+        # the student's chain: Labs 02-10 design from the model Lab 01 identified on the unit
+        with tempfile.TemporaryDirectory(prefix="ndclab-selftest-") as tmp:
+            selftest(first[0], unit, workdir=Path(tmp))
+            return selftest(lab, unit, workdir=Path(tmp))
     ins = nbformat.read(lab, as_version=4)
     exs = exercises(ins)
-    st = inject_solutions(student_edition(ins, unit=unit, lab=int(lab.name[:2])), ins)
+    st = inject_solutions(student_edition(ins, unit=unit, lab=number), ins)
     captured, problem = run_submission(st, unit, exs, workdir=workdir, timeout_s=300)
     rows = []
     for ex in exs:
