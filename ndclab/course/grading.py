@@ -327,15 +327,16 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
     for cell in nb.cells:
         if "ndclab_capture" not in cell.metadata:
             continue
-        for out in cell.get("outputs", []):
-            text = out.get("text", "") if out.get("output_type") == "stream" else ""
-            for line in text.splitlines():
-                if line.startswith(MARK + " "):
-                    _, ex_id, payload = line.split(" ", 2)
-                    try:
-                        captured[ex_id] = json.loads(payload)
-                    except json.JSONDecodeError:
-                        pass
+        # stream chunks may split a line: join the cell's stdout before reading it
+        text = "".join(out.get("text", "") for out in cell.get("outputs", [])
+                       if out.get("output_type") == "stream" and out.get("name") == "stdout")
+        for line in text.splitlines():
+            if line.startswith(MARK + " "):
+                _, ex_id, payload = line.split(" ", 2)
+                try:
+                    captured[ex_id] = json.loads(payload)
+                except json.JSONDecodeError:
+                    pass
     return captured, problem
 
 
