@@ -1,0 +1,3 @@
+"""Build tools: run the notebooks, stage the book, check the site, the reproduction report."""
+
+__all__: list[str] = []
