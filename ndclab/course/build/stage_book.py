@@ -7,9 +7,9 @@ import shutil
 import sys
 from pathlib import Path
 
+from ndclab.course.build.repro_report import load_tables, report_markdown
 from ndclab.course.edition import write_edition
 from ndclab.course.repro import reproduction_dir
-from ndclab.course.build.repro_report import load_tables, report_markdown
 
 __all__ = ["main"]
 
