@@ -89,9 +89,9 @@ def test_feedback_gives_direction_only_beyond_twice_the_tolerance():
     # pd_gains tolerance 5 %: 7 % off is "close" (no direction), 12 % gives the direction
     ref = check.pd_gains(0.10, 0.016, wn_hz=2.0, zeta=1.0)
     assert ref.passed
-    kp_ok = 0.1  # within 5 % of the manual-unit reference (0.0989)
-    close = str(check.pd_gains(kp_ok * 1.07 / 0.989 * 0.989, 0.016, wn_hz=2.0, zeta=1.0))
+    # the manual-unit reference is kp = 0.0989: 0.107 is 8 % high, 0.12 is 21 % high
+    close = str(check.pd_gains(0.107, 0.016, wn_hz=2.0, zeta=1.0))
     assert "close" in close and "too" not in close.split("kd")[0]
-    far = str(check.pd_gains(kp_ok * 1.2, 0.016, wn_hz=2.0, zeta=1.0))
+    far = str(check.pd_gains(0.12, 0.016, wn_hz=2.0, zeta=1.0))
     assert "too high" in far
     assert "0.0989" not in far and "0.099" not in far  # never the value

@@ -91,14 +91,9 @@ def _cmd_units(args: argparse.Namespace) -> int:
 
 
 def _cmd_grade(args: argparse.Namespace) -> int:
-    from ndclab.course.grading import (
-        answer_key,
-        grade_submissions,
-        read_roster,
-        write_grades,
-    )
+    from ndclab.course.grading import answer_key, grade_submissions, write_grades
 
-    roster = {s: (unit_for(s) if u is None else u) for s, u in read_roster(args.roster).items()}
+    roster = _roster_units(args.roster)
     key = answer_key(args.labs)
     hide = [Path(args.labs).resolve(), Path(args.roster).resolve().parent]
     rows = grade_submissions(args.submissions, roster, key, timeout_s=args.timeout,

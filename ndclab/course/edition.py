@@ -17,7 +17,7 @@ from pathlib import Path
 import nbformat
 from nbformat import NotebookNode
 
-from ndclab.course.exercises import is_exercise, student_source
+from ndclab.course.exercises import UNIT_LINE, is_exercise, parse_exercise, student_source
 from ndclab.course.myst import equation_numbers, to_jupyter_markdown
 
 __all__ = [
@@ -36,7 +36,6 @@ SOLUTION_TAG = "solution"
 #: Cells the student edition leaves out: hidden asserts and the reproduction bookkeeping.
 DROPPED_TAGS = frozenset({"remove-cell", "repro"})
 _CHECK_MARK = "# check:"
-_UNIT_LINE = re.compile(r"^UNIT\s*=.*$", re.M)
 _QUESTION = re.compile(
     r"^\s*\*\*(?P<label>(?:Optional exercise |Question )?[A-Z0-9]{1,2})[.):]", re.M)
 
@@ -197,8 +196,8 @@ def student_edition(nb: NotebookNode, *, unit: int | None = None,
                 cell.outputs = []
                 cell.execution_count = None
                 cell.metadata.pop("execution", None)
-            if not unit_written and _UNIT_LINE.search(cell.source):
-                cell.source = _UNIT_LINE.sub(f"UNIT = {unit!r}  # your unit", cell.source,
+            if not unit_written and UNIT_LINE.search(cell.source):
+                cell.source = UNIT_LINE.sub(f"UNIT = {unit!r}  # your unit", cell.source,
                                              count=1)
                 unit_written = True
         cells.append(cell)
@@ -246,22 +245,13 @@ def solution_texts(nb: NotebookNode, *, min_chars: int = 25,
         if is_solution(cell):
             body = cell.source
         elif is_exercise(cell):
-            body = "\n".join(_between_markers(cell.source))
+            body = parse_exercise(cell.source).solution
         else:
             continue
         lines += [ln.strip() for ln in body.splitlines()
                   if len(ln.strip()) >= min_chars and ln.strip() not in shared
                   and not ln.strip().startswith(_CHECK_MARK)]
     return lines
-
-
-def _between_markers(source: str) -> list[str]:
-    from ndclab.course.exercises import BEGIN, END
-
-    lines = source.splitlines()
-    if BEGIN in lines and END in lines:
-        return lines[lines.index(BEGIN) + 1:lines.index(END)]
-    return []
 
 
 _EQ_LABEL = re.compile(r"(\$\$\s*\(|\{eq\}`|\{ref\}`)(eq-)(?!\d\d-)([\w-]+)")

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from nbformat import NotebookNode
 
-__all__ = ["BEGIN", "END", "EXERCISE_TAG", "CONTEXT_NAMES", "Exercise", "exercises",
+__all__ = ["BEGIN", "END", "UNIT_LINE", "EXERCISE_TAG", "CONTEXT_NAMES", "Exercise", "exercises",
            "is_exercise", "parse_exercise", "student_source"]
 
 EXERCISE_TAG = "exercise"
@@ -34,6 +34,8 @@ END = "### END SOLUTION"
 #: Names a check expression may use besides the answers.
 CONTEXT_NAMES = frozenset({"ndl", "np", "UNIT", "True", "False", "None"})
 
+#: The line of a lab that sets the student's unit (the editions and the grader rewrite it).
+UNIT_LINE = re.compile(r"^UNIT\s*=.*$", re.M)
 _ID = re.compile(r"^#\s*Exercise\s+(?P<id>\d+\.\d+)\b")
 
 

@@ -26,14 +26,13 @@ from typing import Any
 
 import nbformat
 
-from ndclab.course.exercises import Exercise, exercises, is_exercise
+from ndclab.course.exercises import UNIT_LINE, Exercise, exercises, is_exercise
 
 __all__ = ["GradeRow", "MARK", "answer_key", "check_values", "export_answers",
            "grade_notebook", "run_submission", "grade_submissions", "read_roster", "set_unit_line",
            "write_grades"]
 
 MARK = "NDCLAB-ANSWERS"
-_UNIT_LINE = re.compile(r"^UNIT\s*=.*$", re.M)
 _LAB_FILE = re.compile(r"^(?P<lab>\d\d)_[\w-]+\.ipynb$")
 
 
@@ -138,8 +137,8 @@ def set_unit_line(nb: nbformat.NotebookNode, unit: int | None) -> nbformat.Noteb
     """
     out = copy.deepcopy(nb)
     for cell in out.cells:
-        if cell.cell_type == "code" and _UNIT_LINE.search(cell.source):
-            cell.source = _UNIT_LINE.sub(f"UNIT = {unit!r}", cell.source, count=1)
+        if cell.cell_type == "code" and UNIT_LINE.search(cell.source):
+            cell.source = UNIT_LINE.sub(f"UNIT = {unit!r}", cell.source, count=1)
             return out
     out.cells.insert(0, nbformat.v4.new_code_cell(f"UNIT = {unit!r}"))
     return out

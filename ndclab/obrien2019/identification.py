@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
-from ndclab.obrien2019.voicecoil import Mechanism, simulate_open_loop
+from ndclab.obrien2019.voicecoil import Mechanism, as_generator, simulate_open_loop
 
 if TYPE_CHECKING:
     from ndclab.linear.frf import FrfEstimate
@@ -22,14 +22,6 @@ __all__ = [
     "ModulusShape",
     "modulus_shape",
 ]
-
-
-def _rng(rng) -> np.random.Generator:
-    if isinstance(rng, np.random.Generator):
-        return rng
-    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
-        return np.random.default_rng(int(rng))
-    raise TypeError(f"rng must be a numpy Generator or an int seed, got {type(rng).__name__}")
 
 
 def identify_at_rms(mech: Mechanism, rms_v: float, *, rng: np.random.Generator | int,
@@ -85,7 +77,7 @@ def identify_at_rms(mech: Mechanism, rms_v: float, *, rng: np.random.Generator |
         raise ValueError(f"{fs=} must be positive")
     if not (np.isfinite(duration_s) and duration_s > 0):
         raise ValueError(f"{duration_s=} must be positive")
-    gen = _rng(rng)
+    gen = as_generator(rng)
     n = int(round(duration_s * fs))
     seg = min(n, int(round(fs / 2))) if nperseg is None else int(nperseg)
     m = mech if saturate else replace(mech, u_limit_v=np.inf)
@@ -159,7 +151,7 @@ def choose_eps1(mech: Mechanism, *, rng: np.random.Generator | int, tol_db: floa
     if grid.size < 2 or np.any(~(grid > 0)):
         raise ValueError(f"{rms_grid=} must hold at least two positive rms values")
     band = _check_band(f_band)
-    gen = _rng(rng)
+    gen = as_generator(rng)
     ref = _band_db(identify_at_rms(mech, ref_rms, rng=gen, fs=fs, duration_s=duration_s), band)
     deficit = np.array([ref - _band_db(identify_at_rms(mech, r, rng=gen, fs=fs,
                                                        duration_s=duration_s), band)
@@ -248,7 +240,7 @@ def fit_diminishing_models(mech: Mechanism, *, rng: np.random.Generator | int,
     if any(a <= b for a, b in zip(levels[:-1], levels[1:], strict=False)):
         raise ValueError(f"{rms_v=} must be strictly decreasing")
     band = _check_band(f_band)
-    gen = _rng(rng)
+    gen = as_generator(rng)
     P = mech.linear_plant()
     gains, res, models, ests = [], [], [], []
     for r in levels:

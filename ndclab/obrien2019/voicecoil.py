@@ -22,6 +22,7 @@ from ndclab.nonlinear import mechanism_kernel as _mk
 from ndclab.nonlinear.loopfactors import zpk_hz
 
 __all__ = [
+    "as_generator",
     "Mechanism",
     "surrogate_plant",
     "simulate_open_loop",
@@ -362,7 +363,19 @@ class InputDomains:
         return tuple(float(np.mean(c == k)) for k in (1, 2, 3))
 
 
-def _rng(rng) -> np.random.Generator:
+def as_generator(rng: np.random.Generator | int) -> np.random.Generator:
+    """Return `rng` as a numpy Generator (an int is a seed; nothing else is accepted).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator or int
+        A generator, or a seed.
+
+    Returns
+    -------
+    numpy.random.Generator
+        The generator.
+    """
     if isinstance(rng, np.random.Generator):
         return rng
     if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
@@ -464,4 +477,4 @@ def disturbance(level: int, n: int, fs: float, rng: np.random.Generator | int) -
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
         raise ValueError(f"{n=} must be a non-negative int")
     sigma = disturbance_rms(level, fs)
-    return sigma * _rng(rng).standard_normal(int(n))
+    return sigma * as_generator(rng).standard_normal(int(n))

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ndclab.rig import _kernels
-from ndclab.rig.controllers import Callback, CompiledController, Controller
+from ndclab.rig.controllers import Callback, CompiledController, Controller, compile_controller
 from ndclab.rig.ecp205 import KC, KE, KS, PlantParams, manual_plant
 from ndclab.rig.hardware import (
     DISTURBANCE_NM_PER_V,
@@ -226,7 +226,7 @@ class Rig:
                             initial_counts, clamp)
         if isinstance(controller, Callback):
             return _run_callback(self, setup, controller)
-        cc = _compile(controller, self.Ts_control, self.params.n_disks)
+        cc = compile_controller(controller, self.Ts_control, self.params.n_disks)
         return _execute(self, setup, [self.params], [cc], [controller])[0]
 
     def run_batch(
@@ -295,7 +295,7 @@ class Rig:
                 if p.config != self.config:
                     raise ValueError(f"PlantParams config={p.config} differs from {self.config=}")
             self.check_stability(controller)
-            cc = _compile(controller, self.Ts_control, n)
+            cc = compile_controller(controller, self.Ts_control, n)
             return _execute(self, setup, items, [cc] * len(items), [controller] * len(items))
         if controller is not None:
             raise ValueError("give either controllers as items or PlantParams with `controller`")
@@ -304,28 +304,14 @@ class Rig:
                 raise TypeError("Callback controllers cannot run in a batch")
         for c in items:
             self.check_stability(c)
-        ccs = [_compile(c, self.Ts_control, n) for c in items]
+        ccs = [compile_controller(c, self.Ts_control, n) for c in items]
         return _execute(self, setup, [self.params] * len(items), ccs, items)
-
-
-def _compile(controller: object, Ts: float, n_disks: int) -> CompiledController:
-    if not isinstance(controller, Controller):
-        raise TypeError(
-            f"controller={controller!r} must be a PID, GeneralForm, StateFeedback, OpenLoop "
-            "or Callback"
-        )
-    cc = controller.compile(Ts, n_disks)
-    reads = np.flatnonzero(np.any(cc.Bc[:, 1:] != 0, axis=0) | (cc.Dc[1:] != 0)) + 1
-    if reads.size and reads.max() > n_disks:
-        raise ValueError(f"controller={controller!r} reads encoder {int(reads.max())}, but the "
-                         f"plant has {n_disks} disk(s): use an encoder of 1..{n_disks}")
-    return cc
 
 
 @functools.lru_cache(maxsize=256)
 def _nominal_radius(controller: Controller, config: int, inertia: str, Ts: float,
                     delay: bool, weights: tuple = ()) -> float:
-    cc = _compile(controller, Ts, config)
+    cc = compile_controller(controller, Ts, config)
     if cc.open_loop:
         return 0.0
     return loop_radius(_mount(manual_plant(config, inertia), weights), cc, Ts, delay)

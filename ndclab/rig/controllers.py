@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 __all__ = [
+    "compile_controller",
     "CompiledController",
     "Controller",
     "PID",
@@ -527,3 +528,41 @@ def _tustin(P: np.ndarray, n: int, Ts: float) -> np.ndarray:
         term = poly.polymul(poly.polypow([1.0, -1.0], d), poly.polypow([1.0, 1.0], n - d))
         out[: term.size] += p * (2.0 / Ts) ** d * term
     return out
+
+
+def compile_controller(controller: object, Ts: float, n_disks: int) -> CompiledController:
+    """Compile `controller` for the rig, checking the contract and its encoders.
+
+    Parameters
+    ----------
+    controller : Controller
+        A PID, GeneralForm, StateFeedback or OpenLoop (anything with ``compile``).
+    Ts : float
+        Controller sampling period (s).
+    n_disks : int
+        Number of disks of the plant; the controller may read only their encoders.
+
+    Returns
+    -------
+    CompiledController
+        The compiled controller.
+
+    Raises
+    ------
+    TypeError
+        If `controller` does not provide ``compile(Ts, n_disks)``.
+    ValueError
+        If it reads an encoder the plant does not have.
+    """
+    if not isinstance(controller, Controller):
+        raise TypeError(
+            f"controller={controller!r} must be a PID, GeneralForm, StateFeedback, OpenLoop "
+            "or Callback"
+        )
+    cc = controller.compile(Ts, n_disks)
+    reads = np.flatnonzero(np.any(cc.Bc[:, 1:] != 0, axis=0) | (cc.Dc[1:] != 0)) + 1
+    if reads.size and reads.max() > n_disks:
+        raise ValueError(f"controller={controller!r} reads encoder {int(reads.max())}, but the "
+                         f"plant has {n_disks} disk(s): use an encoder of 1..{n_disks}")
+    return cc
+

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
-from ndclab.rig.controllers import Controller
+from ndclab.rig.controllers import Controller, compile_controller
 from ndclab.rig.ecp205 import plant_ss
 from ndclab.rig.hardware import Imperfections
 from ndclab.rig.trajectory import Trajectory
@@ -48,12 +48,7 @@ def simulate_python_control(rig: Rig, controller: Controller, trajectory: Trajec
         raise ValueError("simulate_python_control needs Imperfections.ideal() and servo_multiple=1")
     n = rig.params.n_disks
     Ts = rig.Ts
-    if not isinstance(controller, Controller):  # the message of Rig.run's check
-        raise TypeError(
-            f"controller={controller!r} must be a PID, GeneralForm, StateFeedback, OpenLoop "
-            "or Callback"
-        )
-    cc = controller.compile(Ts, n)
+    cc = compile_controller(controller, Ts, n)
     P = control.c2d(plant_ss(rig.params), Ts, method="zoh")
     P = control.ss(P.A, P.B, P.C, P.D, Ts, inputs=["u"], outputs=[f"y{i + 1}" for i in range(n)])
     nc = cc.Ac.shape[0]
