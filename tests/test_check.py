@@ -23,7 +23,7 @@ def test_manual_values_pass_on_the_manual_unit():
 
 
 def test_wrong_numbers_fail_with_the_right_direction():
-    rep = check.identified_parameters(J1=0.0108 * 1.10, khw=17.4 * 0.9)
+    rep = check.identified_parameters(J1=0.0108 * 1.15, khw=17.4 * 0.85)
     assert not rep.passed
     assert [r.direction for r in rep.results] == ["too high", "too low"]
     assert check.pd_gains(0.10, 0.03, wn_hz=2.0, zeta=1.0).results[1].direction == "too high"

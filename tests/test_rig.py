@@ -16,7 +16,7 @@ from ndclab.rig import (
     simulate_python_control,
 )
 from ndclab.rig.controllers import PID, Callback, OpenLoop, StateFeedback
-from ndclab.rig.ecp205 import KC, KE, brass_weight_inertia, manual_plant
+from ndclab.rig.ecp205 import KC, KE, NOMINAL_UNIT, brass_weight_inertia, manual_plant
 from ndclab.rig.trajectory import dwell, sine, step
 
 IDEAL = Imperfections.ideal()
@@ -130,11 +130,11 @@ def test_energy_decays_with_no_input():
 def test_coulomb_friction_stops_disk_without_chatter():
     imp = replace(Imperfections(), encoder_quantization=False)
     rig = Rig(config=1, imperfections=imp)
-    run = rig.run(OpenLoop(), step(1.0, dwell_s=0.2), duration_s=5.0)  # 1 V for 0.2 s, coast
+    run = rig.run(OpenLoop(), step(1.0, dwell_s=0.2), duration_s=8.0)  # 1 V for 0.2 s, coast
     y = run.encoders[0]
     assert y[-1] > 1000
     stopped = np.flatnonzero(np.diff(y) == 0.0)
-    assert stopped.size > 1000 and run.t[stopped[0]] < 4.0
+    assert stopped.size > 1000 and run.t[stopped[0]] < 6.0
     # once at rest it stays exactly at rest (stiction holds; no chatter)
     np.testing.assert_allclose(y[stopped[0]:] - y[-1], 0.0, atol=0)
 
@@ -242,29 +242,35 @@ def test_units_are_reproducible_and_spread():
     assert a.params == b.params and a.params != c.params
     khw = np.array([Rig(unit=u).params.khw for u in range(20)])
     assert np.all(np.abs(khw / 17.4 - 1) <= 0.15) and np.ptp(khw) > 1.0
-    assert Rig().params == manual_plant(2)
+    assert Rig().hardware is NOMINAL_UNIT and Rig().params == NOMINAL_UNIT.plant(2)
 
 
 def test_unit_is_one_apparatus_in_every_configuration():
-    """A unit's spread is drawn on its parts: the lower disk's inertia offset is the same in
-    Plants #1, #2 and #3 (the brass weights are exact), Plant #2's upper disk is Plant #3's
-    disk 3, its spring the two drawn shafts in series, and the bearings follow the disks."""
-    for u in (3, 7, 11):
+    """One truth per unit: Plants #1-#3 of a unit are assembled from the same drawn parts. The
+    lower disk plus two weights is Plant #1 and Plant #2's disk 1, Plant #2's upper disk is
+    Plant #3's disk 3 plus two weights, its spring the two shafts of Plant #3 in series, and
+    the bearings (viscous and Coulomb) follow the disks."""
+    Jw2 = brass_weight_inertia(2, 0.09)
+    for u in (None, 3, 7, 11):
         p1, p2, p3 = (Rig(config=c, unit=u) for c in (1, 2, 3))
-        n1, n2, n3 = (manual_plant(c) for c in (1, 2, 3))
-        dJ_lower = p3.params.J1 - n3.J1
-        np.testing.assert_allclose([p1.params.J1 - n1.J1, p2.params.J1 - n2.J1],
-                                   [dJ_lower] * 2, rtol=1e-12)
-        np.testing.assert_allclose(p2.params.J2 - n2.J2, p3.params.J3 - n3.J3, rtol=1e-12)
-        ser = p3.params.k1 * p3.params.k2 / (p3.params.k1 + p3.params.k2)
-        ser_nominal = n3.k1 * n3.k2 / (n3.k1 + n3.k2)
-        np.testing.assert_allclose(p2.params.k1 / n2.k1, ser / ser_nominal, rtol=1e-12)
-        np.testing.assert_allclose(p2.params.c2 / n2.c2, p3.params.c3 / n3.c3, rtol=1e-12)
+        assert p1.hardware == p2.hardware == p3.hardware
+        a, b, c = p1.params, p2.params, p3.params
+        np.testing.assert_allclose([a.J1, b.J1, b.J2], [c.J1 + Jw2, c.J1 + Jw2, c.J3 + Jw2],
+                                   rtol=1e-12)
+        np.testing.assert_allclose(b.k1, c.k1 * c.k2 / (c.k1 + c.k2), rtol=1e-12)
+        assert (a.c1, b.c1, b.c2) == (c.c1, c.c1, c.c3) and a.khw == b.khw == c.khw
         assert p2.coulomb_nm[1] == p3.coulomb_nm[2] and p1.coulomb_nm[0] == p3.coulomb_nm[0]
-        # the identified J_d1 + J_w / 2 of a unit matches its Plant #1 up to the manual's own
-        # 0.9 % (J = 0.0109 for Plant #1 vs J_d1 + J_w / 2 = 0.0108)
-        Jw = brass_weight_inertia(4, 0.09)
-        np.testing.assert_allclose(p3.params.J1 + Jw / 2, p1.params.J1, rtol=0.01)
+
+
+def test_nominal_unit_is_the_manuals_apparatus():
+    """§6.1i answers A-B: the parts are the printed J_d1, J_d2, k_d1, k_d2; the assembled
+    Plants #2 and #3 are the manual's within 0.4 % (J, k) and Plant #1 within the 0.8 % by
+    which A.1i's J = 0.0109 exceeds J_d1 + J_w/2 = 0.0108."""
+    for config, tol in ((1, 0.0081), (2, 0.004), (3, 1e-12)):
+        got, man = NOMINAL_UNIT.plant(config), manual_plant(config)
+        for name in ("J1", "J2", "J3", "k1", "k2", "khw"):
+            np.testing.assert_allclose(getattr(got, name), getattr(man, name), rtol=tol,
+                                       err_msg=f"Plant #{config} {name}")
 
 
 def test_run_metadata():

@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike
 
 from ndclab.rig import _kernels
 from ndclab.rig.controllers import Callback, CompiledController, Controller, compile_controller
-from ndclab.rig.ecp205 import KC, KE, KS, PlantParams, manual_plant
+from ndclab.rig.ecp205 import KC, KE, KS, PlantParams, UnitHardware, manual_plant
 from ndclab.rig.hardware import (
     DISTURBANCE_NM_PER_V,
     Disturbance,
@@ -21,6 +21,7 @@ from ndclab.rig.hardware import (
     SafetyLimits,
     UnstableDesignWarning,
     draw_unit,
+    plant_coulomb,
 )
 from ndclab.rig.run import Abort, Run
 from ndclab.rig.trajectory import Trajectory
@@ -55,8 +56,12 @@ class Rig:
         Non-ideal effects.
     limits : SafetyLimits
         Abort limits.
+    hardware : UnitHardware
+        The (drawn) physical parts of this apparatus, shared by its Plants #1-#3 (set
+        automatically; ``ndclab.rig.NOMINAL_UNIT`` for ``unit=None``).
     params : PlantParams
-        The (drawn) physical parameters of this apparatus (set automatically).
+        Plant #`config` assembled from `hardware`, with `weights` mounted (set
+        automatically).
     coulomb_nm : tuple of float
         The (drawn) Coulomb friction per disk, N·m (set automatically).
 
@@ -77,6 +82,7 @@ class Rig:
     servo_multiple: int = 1
     imperfections: Imperfections = field(default_factory=Imperfections)
     limits: SafetyLimits = field(default_factory=SafetyLimits)
+    hardware: UnitHardware = field(init=False, repr=False)
     params: PlantParams = field(init=False, repr=False)
     coulomb_nm: tuple[float, float, float] = field(init=False, repr=False)
 
@@ -98,10 +104,10 @@ class Rig:
         if not isinstance(self.limits, SafetyLimits):
             raise TypeError(f"limits={self.limits!r} must be SafetyLimits")
         object.__setattr__(self, "weights", _check_weights(self.weights))
-        nominal = manual_plant(self.config, self.inertia)
-        params, fc = draw_unit(nominal, np.array(self.imperfections.coulomb_nm), self.unit)
-        params = _mount(params, self.weights)
-        fc[params.n_disks:] = 0.0
+        hardware, f_coulomb = draw_unit(self.unit)
+        params = _mount(hardware.plant(self.config, self.inertia), self.weights)
+        fc = plant_coulomb(self.config, self.imperfections.coulomb_nm, f_coulomb)
+        object.__setattr__(self, "hardware", hardware)
         object.__setattr__(self, "params", params)
         object.__setattr__(self, "coulomb_nm", tuple(float(f) for f in fc))
 

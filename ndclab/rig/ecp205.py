@@ -20,6 +20,9 @@ __all__ = [
     "WEIGHT_RADIUS_M",
     "khw_nominal",
     "PlantParams",
+    "UnitHardware",
+    "NOMINAL_UNIT",
+    "DISK_PARTS",
     "brass_weight_inertia",
     "manual_plant",
     "plant_matrices",
@@ -39,12 +42,6 @@ KHW_MANUAL = 17.4
 
 WEIGHT_MASS_KG = 0.5  #: one brass weight (ECP manual: 500 g).
 WEIGHT_RADIUS_M = 0.025  #: radius of one brass weight (5.0 cm diameter).
-
-# Unloaded disk inertias, §6.1i answers: "J_d1 = 0.0024 kg-m^2" (lower, driven disk, includes
-# the drive train) and "J_d2 = 0.0019 kg-m^2" (upper disk; the middle disk is assumed equal).
-_JD_LOWER = 0.0024
-_JD_UPPER = 0.0019
-
 
 def khw_nominal() -> float:
     """Nominal hardware gain ``khw = kc * kaktkp * ke * ks`` (N·m·counts/rad per unit effort).
@@ -230,20 +227,20 @@ def manual_plant(config: int = 2, inertia: str = "nominal") -> PlantParams:
         # §6.1i answer B: J1 = 0.0108, J2 = 0.0103, c1 = 0.007, c2 = 0.001, k1 = 1.37.
         params = {"J1": 0.0108, "J2": 0.0103, "c1": 0.007, "c2": 0.001, "k1": 1.37}
     elif config == 3:
-        # Eq. 6.1-6i (OCR-damaged) prints -1167 (= k1/J1), -2.9 (= c1/J1) and 1474 (= k1/J2):
-        # with J1 = J_d1 = 0.0024 and J2 = J_d2 = 0.0019 (unloaded disks) this gives k1 = 2.8.
-        # k2, J3, c2, c3 are derived so that the J/c/k model reproduces the modal numbers of
-        # Eq. 6.1-5i: clamped-disk-1 zeros 23.1 and 60.1 rad/s, N2 zero 37.3 rad/s
-        # (k2/J3 = 1308...1391), rigid-body pole c*/J* = 1.6 and zero damping 0.40/0.41/0.42.
+        # §6.1i answer A: the unloaded disks J_d1 = 0.0024, J_d2 = 0.0019 (the middle disk
+        # "assumed to be the same" as the upper), c_d1 = 0.007, c_d2 = 0.001, k_d1 = 2.8,
+        # k_d2 = 2.7. The state matrix of Eq. 6.1-6i prints the same numbers: -1167 = k1/J1,
+        # -2.9 = c1/J1, 1474 = k1/J2. (Its input entry 6960 = 17.4/0.0025 and the modal
+        # model Eq. 6.1-5i, 35.2 and 63.9 rad/s, come from another measurement of the unit.)
         params = {
-            "J1": _JD_LOWER,
-            "J2": _JD_UPPER,
-            "J3": 0.0020,
+            "J1": 0.0024,
+            "J2": 0.0019,
+            "J3": 0.0019,
             "c1": 0.007,
-            "c2": 0.0015,
-            "c3": 0.0017,
+            "c2": 0.001,
+            "c3": 0.001,
             "k1": 2.8,
-            "k2": 2.6,
+            "k2": 2.7,
         }
     else:
         raise ValueError(f"config={config!r} must be 1, 2 or 3")
@@ -257,6 +254,126 @@ def manual_plant(config: int = 2, inertia: str = "nominal") -> PlantParams:
         else:
             params[key] = params[key] + pair_9cm
     return PlantParams(config=config, khw=khw, **params)
+
+
+#: Physical disks of one apparatus used by each configuration (Fig. 6.1-2i): part 0 = lower
+#: (driven) disk, 1 = middle, 2 = upper. Plant #2 is the lower and the upper disk, coupled by
+#: both shafts in series (middle disk removed).
+DISK_PARTS = {1: (0,), 2: (0, 2), 3: (0, 1, 2)}
+
+#: Brass weights of each configuration as (part, n, radius_m): Plant #1 carries two weights at
+#: 9 cm on the lower disk, Plant #2 two at 9 cm on the lower and two on the upper disk
+#: (§6.1i answer B: J = J_d + J_w/2), Plant #3 none.
+_PAYLOAD = {1: ((0, 2, 0.09),), 2: ((0, 2, 0.09), (2, 2, 0.09)), 3: ()}
+
+
+@dataclass(frozen=True)
+class UnitHardware:
+    """The physical parts of one Model 205 apparatus, from which Plants #1-#3 are assembled.
+
+    One truth per unit: every configuration of the virtual rig is built from these parts
+    (disks, shafts, the brass weights of `brass_weight_inertia` and the drive), so the
+    §6.1i identification of the disks predicts the assembled plants. `NOMINAL_UNIT` is the
+    manual's apparatus; ``Rig(unit=n)`` draws a spread around it. Coulomb friction is not
+    here: it is an imperfection (``Imperfections.coulomb_nm``) that can be switched off.
+
+    Attributes
+    ----------
+    J_disk : tuple of float
+        Inertias (kg·m²) of the unloaded lower, middle and upper disks (the lower includes
+        the drive train). Nominal: §6.1i J_d1 = 0.0024, J_d2 = 0.0019 (middle = upper).
+    c_disk : tuple of float
+        Viscous friction (N·m·s/rad) of the three disks' bearings. Nominal (0.006, 0.001,
+        0.001): the upper disks' value is §6.1i c_d2 = 0.001; the lower disk's 0.006 is
+        calibrated so that the §6.1i free decay of the unloaded lower disk, with the assumed
+        Coulomb friction of `Imperfections`, gives the printed ζ_d1 = 0.04 and c_d1 = 0.007
+        (the manual's values are the apparent, equivalent-viscous ones).
+    k_shaft : tuple of float
+        Stiffness (N·m/rad) of the lower (disk 1-2) and upper (disk 2-3) shaft. Nominal
+        §6.1i k_d1 = 2.8, k_d2 = 2.7.
+    khw : float
+        Hardware gain (§6.1i: 17.4).
+    """
+
+    J_disk: tuple[float, float, float] = (0.0024, 0.0019, 0.0019)
+    c_disk: tuple[float, float, float] = (0.006, 0.001, 0.001)
+    k_shaft: tuple[float, float] = (2.8, 2.7)
+    khw: float = KHW_MANUAL
+
+    def __post_init__(self) -> None:
+        for name, size in (("J_disk", 3), ("c_disk", 3), ("k_shaft", 2)):
+            values = getattr(self, name)
+            try:
+                arr = np.asarray(values, dtype=float)
+            except (TypeError, ValueError):
+                raise TypeError(f"{name}={values!r} must be {size} real numbers") from None
+            if arr.shape != (size,):
+                raise ValueError(f"{name}={values!r} must have {size} values")
+            if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+                raise ValueError(f"{name}={values!r} must be finite and non-negative")
+            if name != "c_disk" and not np.all(arr > 0):
+                raise ValueError(f"{name}={values!r} must be positive")
+            object.__setattr__(self, name, tuple(float(x) for x in arr))
+        if isinstance(self.khw, bool) or not isinstance(self.khw, int | float | np.floating):
+            raise TypeError(f"khw={self.khw!r} must be a real number")
+        if not (math.isfinite(self.khw) and self.khw > 0):
+            raise ValueError(f"khw={self.khw!r} must be positive and finite")
+        object.__setattr__(self, "khw", float(self.khw))
+
+    def plant(self, config: int, inertia: str = "nominal") -> PlantParams:
+        """Assemble Plant #`config` of Fig. 6.1-2i from these parts.
+
+        Plant #1: the lower disk with two weights at 9 cm. Plant #2: the lower and the upper
+        disk, each with two weights at 9 cm, on the two shafts in series. Plant #3: the
+        three unloaded disks. `inertia` changes the payload as in §6.9i (see `manual_plant`).
+
+        Parameters
+        ----------
+        config : int
+            Plant number 1, 2 or 3.
+        inertia : str
+            ``"nominal"``, ``"half"`` or ``"double"`` (the last two for Plants #1, #2).
+
+        Returns
+        -------
+        PlantParams
+            The assembled plant (viscous damping of the disks' bearings).
+
+        Examples
+        --------
+        >>> p = NOMINAL_UNIT.plant(2)
+        >>> round(p.J1, 5), round(p.J2, 5), round(p.k1, 4)
+        (0.01081, 0.01031, 1.3745)
+        """
+        if isinstance(config, bool) or config not in DISK_PARTS:
+            raise ValueError(f"config={config!r} must be 1, 2 or 3")
+        if inertia not in ("nominal", "half", "double"):
+            raise ValueError(f"inertia={inertia!r} must be 'nominal', 'half' or 'double'")
+        if inertia != "nominal" and config == 3:
+            raise ValueError(f"inertia={inertia!r} is only defined for config 1 and 2")
+        parts = DISK_PARTS[config]
+        J = {part: self.J_disk[part] for part in parts}
+        for part, n, radius in _PAYLOAD[config]:
+            J[part] += brass_weight_inertia(n, radius)
+        if inertia != "nominal":  # the weights of the top loaded disk
+            top = parts[-1]
+            J[top] -= brass_weight_inertia(2, 0.09)
+            J[top] += brass_weight_inertia(2, 0.057) if inertia == "half" else \
+                brass_weight_inertia(4, 0.09)
+        lo, up = self.k_shaft
+        names = {}
+        for i, part in enumerate(parts):
+            names[f"J{i + 1}"] = J[part]
+            names[f"c{i + 1}"] = self.c_disk[part]
+        if config == 2:
+            names["k1"] = lo * up / (lo + up)
+        elif config == 3:
+            names["k1"], names["k2"] = lo, up
+        return PlantParams(config=config, khw=self.khw, **names)
+
+
+#: The manual's apparatus (§6.1i): the parts of `UnitHardware` at their default values.
+NOMINAL_UNIT = UnitHardware()
 
 
 def plant_matrices(params: PlantParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -6,8 +6,9 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ndclab.rig.ecp205 import PlantParams, manual_plant
+from ndclab.rig.ecp205 import DISK_PARTS, NOMINAL_UNIT, UnitHardware
 from ndclab.rig.trajectory import Trajectory
 
 __all__ = [
@@ -18,6 +19,7 @@ __all__ = [
     "Disturbance",
     "UnstableDesignWarning",
     "draw_unit",
+    "plant_coulomb",
 ]
 
 #: Torque of the optional disturbance drive per volt (N·m/V). The manual gives no value; we
@@ -203,65 +205,68 @@ class Disturbance:
             raise TypeError(f"trajectory={self.trajectory!r} must be a Trajectory or None")
 
 
-#: Physical parts of one apparatus used by each configuration (Fig. 6.1-2i): disk index 0 =
-#: lower (driven) disk, 1 = middle, 2 = upper.  Plant #2 is the lower and upper disk, coupled
-#: by both shafts in series (middle disk removed).
-_DISK_PARTS = {1: (0,), 2: (0, 2), 3: (0, 1, 2)}
+def draw_unit(unit: int | None) -> tuple[UnitHardware, np.ndarray]:
+    """One individual apparatus: its physical parts, drawn once from the seed `unit`.
 
-
-def draw_unit(params: PlantParams, coulomb: np.ndarray,
-              unit: int | None) -> tuple[PlantParams, np.ndarray]:
-    """One individual apparatus: draw its physical parts once, map them to `params.config`.
-
-    The spread acts on the parts, so every configuration of one unit is the same hardware:
-    an inertia spread only on the disk itself (the unloaded Plant #3 disk inertias), not on
-    the brass weights; Plant #2's spring is the two drawn shafts in series; the damping and
-    Coulomb friction follow the disk's bearing.
+    The spread (`UNIT_TOLERANCES`) acts on the parts, so every configuration of one unit is
+    the same hardware: the disks' own inertias (not the brass weights), their bearings'
+    viscous and Coulomb friction, the two shafts and the drive gain.
 
     Parameters
     ----------
-    params : PlantParams
-        The nominal parameters of the configuration (e.g. ``manual_plant(config, inertia)``).
-    coulomb : numpy.ndarray
-        Nominal Coulomb friction torques on disks 1, 2, 3 (N·m), shape ``(3,)``.
     unit : int or None
-        Seed of the apparatus (the spread of `UNIT_TOLERANCES`); None for the manual's
-        apparatus, which returns `params` and `coulomb` themselves, undrawn.
+        Seed of the apparatus; None for the manual's apparatus (`NOMINAL_UNIT`, unit
+        Coulomb factors).
 
     Returns
     -------
-    params : PlantParams
-        The drawn parameters of this unit, same `config`.
-    coulomb : numpy.ndarray
-        The drawn Coulomb friction (N·m), shape ``(3,)``, zero for the disks absent from
-        `params.config` (when `unit` is not None).
+    hardware : UnitHardware
+        The drawn parts; ``hardware.plant(config)`` assembles Plant #`config`.
+    coulomb_factor : numpy.ndarray
+        Factors, shape ``(3,)``, on the nominal Coulomb friction of the lower, middle and
+        upper disk.
+
+    Examples
+    --------
+    >>> hw, f = draw_unit(7)
+    >>> bool(0.85 <= hw.khw / NOMINAL_UNIT.khw <= 1.15), f.shape
+    (True, (3,))
     """
     if unit is None:
-        return params, coulomb
+        return NOMINAL_UNIT, np.ones(3)
     rng = np.random.default_rng(unit)
     tol = UNIT_TOLERANCES
-    n = params.n_disks
+    nom = NOMINAL_UNIT
     f_khw = 1.0 + tol["khw"] * rng.uniform(-1.0, 1.0)
     f_J = 1.0 + tol["J"] * np.clip(rng.standard_normal(3), -3, 3)
     f_c = 1.0 + tol["c"] * rng.uniform(-1.0, 1.0, 3)
     f_k = 1.0 + tol["k"] * np.clip(rng.standard_normal(2), -3, 3)
     f_fc = 1.0 + tol["coulomb"] * rng.uniform(-1.0, 1.0, 3)
-    bare = manual_plant(3)  # unloaded disks and the two shafts
-    parts = _DISK_PARTS[n]
-    J = params.inertias.copy()
-    c = np.array([params.c1, params.c2, params.c3])
-    fc = np.array(coulomb, dtype=float)
-    for i, part in enumerate(parts):
-        J[i] += (f_J[part] - 1.0) * bare.inertias[part]
-        c[i] *= f_c[part]
-        fc[i] *= f_fc[part]
-    k1, k2 = params.k1 * f_k[0], params.k2 * f_k[1]
-    if n == 2:  # the lower and upper shafts in series
-        def series(a, b):
-            return a * b / (a + b)
+    hw = UnitHardware(J_disk=tuple(np.multiply(nom.J_disk, f_J)),
+                      c_disk=tuple(np.multiply(nom.c_disk, f_c)),
+                      k_shaft=tuple(np.multiply(nom.k_shaft, f_k)), khw=nom.khw * f_khw)
+    return hw, f_fc
 
-        k1 = params.k1 * series(bare.k1 * f_k[0], bare.k2 * f_k[1]) / series(bare.k1, bare.k2)
-    new = replace(params, khw=params.khw * f_khw, J1=J[0], J2=J[1], J3=J[2],
-                  c1=c[0], c2=c[1], c3=c[2], k1=k1, k2=k2)
-    fc[n:] = 0.0
-    return new, fc
+
+def plant_coulomb(config: int, coulomb_nm: ArrayLike, factor: ArrayLike) -> np.ndarray:
+    """Coulomb friction on the disks of Plant #`config`: the nominal values times the unit's.
+
+    Parameters
+    ----------
+    config : int
+        Plant number 1, 2 or 3.
+    coulomb_nm : array_like, shape (3,)
+        Nominal Coulomb torque on disks 1, 2, 3 of the configuration (N·m).
+    factor : array_like, shape (3,)
+        The unit's factors on the lower, middle and upper disk (from `draw_unit`).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(3,)``: the torques on the configuration's disks, 0 for the disks it lacks.
+    """
+    parts = DISK_PARTS[config]
+    fc = np.zeros(3)
+    for i, part in enumerate(parts):
+        fc[i] = float(np.asarray(coulomb_nm, dtype=float)[i]) * float(np.asarray(factor)[part])
+    return fc
