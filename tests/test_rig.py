@@ -128,7 +128,8 @@ def test_energy_decays_with_no_input():
 
 
 def test_coulomb_friction_stops_disk_without_chatter():
-    imp = replace(Imperfections(), encoder_quantization=False)
+    # friction of its own (not the defaults): 5 mN m on the disk
+    imp = replace(Imperfections(), encoder_quantization=False, coulomb_nm=(0.005, 0.002, 0.002))
     rig = Rig(config=1, imperfections=imp)
     run = rig.run(OpenLoop(), step(1.0, dwell_s=0.2), duration_s=8.0)  # 1 V for 0.2 s, coast
     y = run.encoders[0]
@@ -263,12 +264,12 @@ def test_unit_is_one_apparatus_in_every_configuration():
 
 
 def test_nominal_unit_is_the_manuals_apparatus():
-    """§6.1i answers A-B: the parts are the printed J_d1, J_d2, k_d1, k_d2; the assembled
-    Plants #2 and #3 are the manual's within 0.4 % (J, k) and Plant #1 within the 0.8 % by
-    which A.1i's J = 0.0109 exceeds J_d1 + J_w/2 = 0.0108."""
-    for config, tol in ((1, 0.0081), (2, 0.004), (3, 1e-12)):
+    """§6.1i answers A-B: the parts are the printed J_d1, J_d2, c_d1, c_d2, k_d1, k_d2; the
+    assembled Plants #1 and #2 are the manual's up to its rounding (0.4 %: J = 0.0108 for
+    0.0108125, k1 = 1.37 for 2.8 x 2.7 / 5.5 = 1.3745), Plant #3 exactly."""
+    for config, tol in ((1, 0.004), (2, 0.004), (3, 1e-12)):
         got, man = NOMINAL_UNIT.plant(config), manual_plant(config)
-        for name in ("J1", "J2", "J3", "k1", "k2", "khw"):
+        for name in ("J1", "J2", "J3", "c1", "c2", "c3", "k1", "k2", "khw"):
             np.testing.assert_allclose(getattr(got, name), getattr(man, name), rtol=tol,
                                        err_msg=f"Plant #{config} {name}")
 
@@ -371,8 +372,10 @@ def test_servo_multiple_holds_effort():
 
 
 def test_stiction_holds_a_small_twist_exactly():
-    # spring torque k1 * 3 counts = 0.0016 N·m is below both breakaway torques
-    imp = replace(Imperfections(), encoder_quantization=False, cogging_nm=0.0)
+    # spring torque k1 * 3 counts = 0.0016 N·m is below both breakaway torques (6 and
+    # 2.4 mN m with Coulomb 5 and 2 mN m)
+    imp = replace(Imperfections(), encoder_quantization=False, cogging_nm=0.0,
+                  coulomb_nm=(0.005, 0.002, 0.002))
     run = Rig(config=2, imperfections=imp).run(OpenLoop(), dwell(1.0), initial_counts=(0.0, 3.0))
     np.testing.assert_allclose(run.encoders[:2] - [[0.0], [3.0]], 0.0, atol=0)
 

@@ -12,6 +12,7 @@ from ndclab.linear import (  # noqa: F401
     measure,
     sampling,
     statefb,
+    unitid,
 )
 from ndclab.linear.analysis import (
     InertiaSensitivity,
@@ -93,6 +94,7 @@ __all__ = [
     "measure",
     "sampling",
     "statefb",
+    "unitid",
     "Margins",
     "loop_margins",
     "LoopComparison",

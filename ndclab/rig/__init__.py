@@ -27,15 +27,15 @@ from ndclab.rig.controllers import (
     general_form_from_continuous,
 )
 from ndclab.rig.ecp205 import (
+    DISK_PARTS,
     KAKTKP,
     KC,
     KE,
     KHW_MANUAL,
     KS,
+    NOMINAL_UNIT,
     WEIGHT_MASS_KG,
     WEIGHT_RADIUS_M,
-    DISK_PARTS,
-    NOMINAL_UNIT,
     PlantParams,
     UnitHardware,
     brass_weight_inertia,

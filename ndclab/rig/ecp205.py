@@ -219,10 +219,10 @@ def manual_plant(config: int = 2, inertia: str = "nominal") -> PlantParams:
         raise ValueError(f"inertia={inertia!r} must be 'nominal', 'half' or 'double'")
     khw = KHW_MANUAL
     if config == 1:
-        # A.1i Plant #1: "J=.0109; cstr=.948" with A=[0 1; 0 -cstr]. (Eq. 6.1-1i prints the
-        # modal pole as s+.83; the J, c model uses the script's cstr.)
-        J = 0.0109
-        params = {"J1": J, "c1": 0.948 * J}
+        # §6.1i: the lower disk with two weights at 9 cm, J = J_d1 + J_w/2 = 0.0108 and
+        # c = c_d1 = 0.007 (c* = 0.65 1/s). The manual's other Plant #1 numbers disagree with
+        # these and with each other: A.1i "J=.0109; cstr=.948", Eq. 6.1-1i "s+.83".
+        params = {"J1": 0.0108, "c1": 0.007}
     elif config == 2:
         # §6.1i answer B: J1 = 0.0108, J2 = 0.0103, c1 = 0.007, c2 = 0.001, k1 = 1.37.
         params = {"J1": 0.0108, "J2": 0.0103, "c1": 0.007, "c2": 0.001, "k1": 1.37}
@@ -283,11 +283,9 @@ class UnitHardware:
         Inertias (kg·m²) of the unloaded lower, middle and upper disks (the lower includes
         the drive train). Nominal: §6.1i J_d1 = 0.0024, J_d2 = 0.0019 (middle = upper).
     c_disk : tuple of float
-        Viscous friction (N·m·s/rad) of the three disks' bearings. Nominal (0.006, 0.001,
-        0.001): the upper disks' value is §6.1i c_d2 = 0.001; the lower disk's 0.006 is
-        calibrated so that the §6.1i free decay of the unloaded lower disk, with the assumed
-        Coulomb friction of `Imperfections`, gives the printed ζ_d1 = 0.04 and c_d1 = 0.007
-        (the manual's values are the apparent, equivalent-viscous ones).
+        Viscous friction (N·m·s/rad) of the three disks' bearings. Nominal §6.1i c_d1 =
+        0.007, c_d2 = 0.001 (middle = upper); with the small Coulomb friction of
+        `Imperfections` the §6.1i decrements still give the printed values.
     k_shaft : tuple of float
         Stiffness (N·m/rad) of the lower (disk 1-2) and upper (disk 2-3) shaft. Nominal
         §6.1i k_d1 = 2.8, k_d2 = 2.7.
@@ -296,7 +294,7 @@ class UnitHardware:
     """
 
     J_disk: tuple[float, float, float] = (0.0024, 0.0019, 0.0019)
-    c_disk: tuple[float, float, float] = (0.006, 0.001, 0.001)
+    c_disk: tuple[float, float, float] = (0.007, 0.001, 0.001)
     k_shaft: tuple[float, float] = (2.8, 2.7)
     khw: float = KHW_MANUAL
 

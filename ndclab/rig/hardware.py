@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -50,8 +50,12 @@ class Imperfections:
     encoder_quantization : bool
         Encoders read whole counts (rounding, error <= 0.5 count). Default True.
     coulomb_nm : tuple of float
-        Coulomb (kinetic) friction torque on disks 1, 2, 3 (N·m). Default (0.005, 0.002,
-        0.002): an assumption (§6.1i calls the damping "largely Coulomb" but gives no value).
+        Coulomb (kinetic) friction torque on disks 1, 2, 3 (N·m). Default (0.001, 0.002,
+        0.002): an assumption (§6.1i calls the damping "largely Coulomb" but gives no value),
+        bounded by the manual's data: with the printed viscous c_d1 = 0.007 and c_d2 =
+        0.001, more Coulomb friction would push the §6.1i decrements of the unloaded disks
+        above the printed ζ_d1 = 0.04 and c_d1 = 0.007 (0.005 N·m on the lower disk gives
+        c_d1 = 0.0085).
     breakaway_ratio : float
         Static (breakaway) over Coulomb friction, >= 1. Default 1.2. A stuck disk stays stuck
         while the torque that would move it is below breakaway (no chatter).
@@ -84,7 +88,7 @@ class Imperfections:
     dac_saturation: bool = True
     dac_quantization: bool = True
     encoder_quantization: bool = True
-    coulomb_nm: tuple[float, float, float] = (0.005, 0.002, 0.002)
+    coulomb_nm: tuple[float, float, float] = (0.001, 0.002, 0.002)
     breakaway_ratio: float = 1.2
     cogging_nm: float = 0.002
     ripple_fraction: float = 0.02
