@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from ndclab.course.repro import COLUMNS, STATUSES, ReproTable, classify
+from ndclab.course.build import seedcheck
+from ndclab.course.repro import COLUMNS, KINDS, STATUSES, ReproTable, classify
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLES = sorted((ROOT / "data" / "reproduction").glob("lab*.csv"))
@@ -17,6 +18,8 @@ LABS = {p.name[:2] for p in (ROOT / "labs").glob("[0-9][0-9]_*.ipynb")}
 
 def test_classify_thresholds():
     assert classify(100.0, 101.9)[1] == "reproduced"
+    assert classify(0.01, 0.0084)[1] == "reproduced"  # printed precision: 0.01 +- 0.005
+    assert classify(0.01, 0.0154)[1] == "differs-explained"
     assert classify(100.0, 109.0)[1] == "approximate"
     assert classify(100.0, 89.0)[1] == "differs-explained"
     assert classify(None, 1.0) == (None, "not-determinable")
@@ -35,11 +38,23 @@ def test_difference_without_reason_is_refused():
 def test_write_round_trip(tmp_path):
     t = ReproTable("lab99")
     t.add("§6.1i", "khw", "", 17.4, 17.41)
-    t.claim("§6.8", "PLR peaks lower", 3.2, True, note="PLR peaks lower than GINDC")
+    t.claim("§6.8", "PLR peaks lower", 3.2, True, note="PLR peaks lower than GINDC",
+            test="peak PLR < peak GINDC")
+    t.derived("§6.2i Step 3", "spring", "N m/rad", 0.025 * 17.4, 0.44, formula="kp khw")
     path = t.write(tmp_path)
     rows = list(csv.DictReader(path.open()))
     assert tuple(rows[0]) == COLUMNS
     assert rows[0]["status"] == "reproduced" and rows[1]["source_value"] == ""
+    assert [r["kind"] for r in rows] == ["printed", "claim", "derived"]
+    assert rows[2]["basis"] == "kp khw"
+
+
+def test_kinds_are_checked():
+    t = ReproTable("lab99")
+    with pytest.raises(ValueError, match="basis="):
+        t.add("§6.2i", "x", "", 1.0, 1.0, kind="derived")
+    with pytest.raises(ValueError, match="kind='claim'"):
+        t.add("§6.2i", "x", "", 1.0, 1.0, kind="claim")
 
 
 @pytest.mark.parametrize("path", TABLES, ids=[p.stem for p in TABLES])
@@ -51,6 +66,15 @@ def test_reproduction_table_follows_the_rules(path):
     for r in rows:
         where = f"{path.name}: {r['quantity']}"
         assert r["status"] in STATUSES, where
+        assert r["kind"] in KINDS, where
+        if r["kind"] in ("derived", "claim"):
+            assert r["basis"].strip(), f"{where}: a {r['kind']} row needs its basis"
+        if r["kind"] == "claim":
+            assert r["source_value"] == "", where
+        if r["kind"] == "printed" and r["source_value"] != "":
+            # an exact match is an input echoed back or the same formula on both sides
+            assert abs(float(r["ndclab_value"]) - float(r["source_value"])) > 1e-12 * max(
+                1.0, abs(float(r["source_value"]))), f"{where}: printed value echoed exactly"
         value = float(r["ndclab_value"])
         assert math.isfinite(value), where
         if r["source_value"] == "":
@@ -88,3 +112,56 @@ def test_tables_live_in_the_checkout_data_folder():
 
     root = Path(__file__).resolve().parents[1]
     assert reproduction_dir() == root / "data" / "reproduction"
+
+
+def _norm_quantity(q: str) -> str:
+    import re
+
+    q = re.sub(r"\([^)]*\)", "", q.lower())
+    return " ".join(w for w in q.split() if w not in ("rig", "model", "ndclab"))
+
+
+@pytest.mark.parametrize("path", TABLES, ids=[p.stem for p in TABLES])
+def test_one_row_per_printed_number(path):
+    """A printed number is one row: variants of the same quantity go in its note."""
+    seen = {}
+    for r in csv.DictReader(path.open(encoding="utf-8")):
+        if r["kind"] != "printed" or r["source_value"] == "":
+            continue
+        part = r["section"].split()[0]
+        key = (part, float(r["source_value"]), r["unit"], _norm_quantity(r["quantity"]))
+        assert key not in seen, f"{path.name}: {r['quantity']!r} repeats {seen[key]!r}"
+        seen[key] = r["quantity"]
+
+
+def _seed_texts():
+    folder = seedcheck.seed_dir(ROOT)
+    files = {k: folder / v for k, v in seedcheck.SEED_FILES.items()}
+    if not all(f.is_file() for f in files.values()):
+        pytest.skip(f"the sources' OCR text is not in {folder} (kept outside the repository): "
+                    "the printed-number check needs it")
+    return {k: f.read_text(encoding="utf-8") for k, f in files.items()}
+
+
+@pytest.mark.parametrize("path", TABLES, ids=[p.stem for p in TABLES])
+def test_printed_numbers_are_in_the_source_at_their_section(path):
+    """Every printed source value appears in the OCR text of its section (the ECP
+    supplement) or of the paper, in one of the forms a printer uses, or the row quotes the
+    OCR text that stands there instead (and explains the reading in its note)."""
+    seeds = _seed_texts()
+    bad = []
+    for r in csv.DictReader(path.open(encoding="utf-8")):
+        if r["kind"] != "printed" or r["source_value"] == "":
+            continue
+        if int(path.stem[3:5]) <= 10:
+            start, end = seedcheck.section_span(seeds["ecp"], r["section"])
+            text = seeds["ecp"][start:end]
+        else:
+            text = seeds["paper"]
+        if r["quote"]:
+            ok = r["quote"] in text and r["note"].strip()
+        else:
+            ok = seedcheck.printed_in(text, float(r["source_value"]))
+        if not ok:
+            bad.append(f"{r['section']}: {r['quantity']} = {r['source_value']}")
+    assert not bad, f"{path.name}: printed values not found in the source:\n" + "\n".join(bad)

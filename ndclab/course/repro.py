@@ -8,21 +8,55 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["COLUMNS", "STATUSES", "Comparison", "ReproTable", "classify", "reproduction_dir"]
+__all__ = ["COLUMNS", "KINDS", "STATUSES", "Comparison", "ReproTable", "classify",
+           "printed_half_unit", "reproduction_dir"]
 
-COLUMNS = ("section", "quantity", "unit", "source_value", "ndclab_value", "rel_diff", "status",
-           "note")
+COLUMNS = ("section", "kind", "quantity", "unit", "source_value", "ndclab_value", "rel_diff",
+           "status", "basis", "quote", "note")
+#: ``printed``: a number printed in the source (section names where); ``derived``: computed
+#: by the source's own formula from printed numbers (``basis`` gives the formula); ``claim``:
+#: a qualitative statement of the source (``basis`` gives the test that decides it).
+KINDS = ("printed", "derived", "claim")
 STATUSES = ("reproduced", "approximate", "differs-explained", "not-determinable")
 REPRODUCED_RTOL = 0.02
 APPROXIMATE_RTOL = 0.10
 
 
+def printed_half_unit(value: float) -> float:
+    """Half a unit in the last digit of `value` as printed (its shortest decimal form).
+
+    Parameters
+    ----------
+    value : float
+        A number as the source prints it, e.g. ``0.04`` or ``200000``.
+
+    Returns
+    -------
+    float
+        ``0.005`` for ``0.04``, ``0.5`` for ``12`` or ``200000`` (trailing zeros of an
+        integer count as printed digits, the conservative reading).
+
+    Examples
+    --------
+    >>> printed_half_unit(0.04), printed_half_unit(16.13), printed_half_unit(200000)
+    (0.005, 0.005, 0.5)
+    """
+    text = repr(float(value)).lower()
+    if "e" in text:
+        mant, exp = text.split("e")
+        decimals = len(mant.split(".")[1].rstrip("0")) if "." in mant else 0
+        return 0.5 * 10.0 ** (int(exp) - decimals)
+    decimals = len(text.split(".")[1].rstrip("0")) if "." in text else 0
+    return 0.5 * 10.0 ** (-decimals)
+
+
 def classify(source_value: float | None, ndclab_value: float) -> tuple[float | None, str]:
     """Return the relative difference and status of one comparison, by the course's rules.
 
-    ``reproduced`` within 2 %, ``approximate`` within 10 %, otherwise ``differs-explained``
-    (the caller must give the reason); ``not-determinable`` when the source value is
-    illegible (``None``).
+    ``reproduced`` within 2 % or within the precision the source prints (half a unit of
+    its last digit: 0.044 reproduces a printed 0.04), ``approximate`` within 10 %, otherwise
+    ``differs-explained`` (the caller must give the reason); ``not-determinable`` when the
+    source value is illegible (``None``).
 
     Parameters
     ----------
@@ -44,6 +78,8 @@ def classify(source_value: float | None, ndclab_value: float) -> tuple[float | N
     >>> rel, status = classify(17.4, 17.41)
     >>> print(f"{rel:.5f} {status}")
     0.00057 reproduced
+    >>> classify(0.04, 0.044)[1], classify(12, 12.4)[1], classify(12, 13.0)[1]
+    ('reproduced', 'reproduced', 'approximate')
     >>> classify(None, 3.0)
     (None, 'not-determinable')
     """
@@ -55,7 +91,8 @@ def classify(source_value: float | None, ndclab_value: float) -> tuple[float | N
         rel = abs(ndclab_value)
     else:
         rel = (ndclab_value - source_value) / abs(source_value)
-    if abs(rel) <= REPRODUCED_RTOL:
+    if abs(rel) <= REPRODUCED_RTOL or (
+            abs(ndclab_value - source_value) <= printed_half_unit(source_value) * (1 + 1e-9)):
         return rel, "reproduced"
     if abs(rel) <= APPROXIMATE_RTOL:
         return rel, "approximate"
@@ -69,7 +106,8 @@ class Comparison:
     Attributes
     ----------
     section, quantity, unit : str
-        Where the source states it, what it is, and its unit.
+        Where the source states it (section and step, equation, figure or table), what it
+        is, and its unit.
     source_value : float or None
         The source's number; None where it is illegible.
     ndclab_value : float
@@ -80,6 +118,13 @@ class Comparison:
         One of :data:`STATUSES`.
     note : str
         The reason for a difference, or a remark.
+    kind : str
+        One of :data:`KINDS`.
+    basis : str
+        For ``derived``, the source's formula; for ``claim``, the test that decides it.
+    quote : str
+        For a ``printed`` number that the OCR text does not show literally, the text it
+        does show at that place (e.g. ``"10.4x104"``); the note gives the reading.
     """
 
     section: str
@@ -90,6 +135,9 @@ class Comparison:
     rel_diff: float | None
     status: str
     note: str = ""
+    kind: str = "printed"
+    basis: str = ""
+    quote: str = ""
 
     def line(self) -> str:
         """Return a one-line, fixed-precision summary for printing in a lab.
@@ -105,8 +153,9 @@ class Comparison:
         else:
             src = "illegible" if self.status == "not-determinable" else "(claim)"
         rel = "" if self.rel_diff is None else f", {100 * self.rel_diff:+.1f} %"
+        tag = "" if self.kind == "printed" else f" {self.kind}"
         return (f"{self.quantity:<28} ndclab {self.ndclab_value:>10.4g} {self.unit:<10} "
-                f"source {src:>9}{rel}  [{self.status}]")
+                f"source {src:>9}{rel}  [{self.status}{tag}]")
 
 
 @dataclass
@@ -131,13 +180,15 @@ class ReproTable:
     rows: list[Comparison] = field(default_factory=list)
 
     def add(self, section: str, quantity: str, unit: str, source_value: float | None,
-            ndclab_value: float, note: str = "") -> Comparison:
-        """Add one comparison; a difference beyond 10 % must come with a ``note``.
+            ndclab_value: float, note: str = "", *, kind: str = "printed", basis: str = "",
+            quote: str = "") -> Comparison:
+        """Add one comparison with a number of the source; beyond 10 % it needs a ``note``.
 
         Parameters
         ----------
         section : str
-            Where the source states the quantity (e.g. ``"§6.1i"``).
+            Where the source prints the number: section and step, equation, figure or table
+            (e.g. ``"§6.1i Eq. 6.1-4i"``).
         quantity : str
             What the quantity is.
         unit : str
@@ -145,9 +196,17 @@ class ReproTable:
         source_value : float or None
             The source's number; None where it is illegible.
         ndclab_value : float
-            The value ndclab computes.
+            The value ndclab computes (never an input echoed back).
         note : str
             The reason for a difference, or a remark.
+        kind : str
+            ``"printed"`` (default) or ``"derived"`` (see :data:`KINDS`; claims go through
+            :meth:`claim`).
+        basis : str
+            For ``derived``, the source's formula that gives `source_value` from printed
+            numbers; required there.
+        quote : str
+            The OCR text at that place when it does not show `source_value` literally.
 
         Returns
         -------
@@ -157,20 +216,54 @@ class ReproTable:
         Raises
         ------
         ValueError
-            If the difference is beyond 10 % and `note` is blank.
+            If the difference is beyond 10 % and `note` is blank, if `kind` is not
+            printed/derived, or a derived row has no `basis`.
         """
+        if kind not in ("printed", "derived"):
+            raise ValueError(f"kind={kind!r} must be 'printed' or 'derived' (claims: .claim)")
+        if kind == "derived" and not basis.strip():
+            raise ValueError(f"{quantity=} is derived: give the source's formula in basis=")
         rel, status = classify(source_value, float(ndclab_value))
         if status == "differs-explained" and not note.strip():
             raise ValueError(
                 f"{quantity=} differs from the source by {100 * rel:+.1f} %; give the reason "
                 "in note= (OCR damage, a slip in the source, a modelling difference)")
         row = Comparison(section, quantity, unit, source_value, float(ndclab_value), rel,
-                         status, note)
+                         status, note, kind, basis, quote)
         self.rows.append(row)
         return row
 
+    def derived(self, section: str, quantity: str, unit: str, source_value: float,
+                ndclab_value: float, formula: str, note: str = "") -> Comparison:
+        """Add a value the source's own formula gives from its printed numbers.
+
+        Parameters
+        ----------
+        section : str
+            Where the formula and its inputs are printed.
+        quantity : str
+            What the quantity is.
+        unit : str
+            Its unit.
+        source_value : float
+            The formula evaluated on the printed numbers.
+        ndclab_value : float
+            The value ndclab measures or computes independently.
+        formula : str
+            The formula, e.g. ``"kp khw = 0.025 x 17.4"``.
+        note : str
+            The reason for a difference, or a remark.
+
+        Returns
+        -------
+        Comparison
+            The row added (kind ``derived``).
+        """
+        return self.add(section, quantity, unit, source_value, ndclab_value, note,
+                        kind="derived", basis=formula)
+
     def claim(self, section: str, quantity: str, ndclab_value: float, holds: bool,
-              note: str) -> Comparison:
+              note: str, test: str = "") -> Comparison:
         """Add a qualitative claim of the source, checked on the model.
 
         ``holds`` says whether the model confirms the claim; ``note`` states the claim.
@@ -188,16 +281,19 @@ class ReproTable:
             ``differs-explained``).
         note : str
             The claim, in words; must not be blank.
+        test : str
+            The test that decides it, in words or as the condition (e.g. ``"1 < f < 2 Hz"``).
 
         Returns
         -------
         Comparison
-            The row added (no unit, source value or relative difference).
+            The row added (kind ``claim``; no unit, source value or relative difference).
         """
         if not note.strip():
             raise ValueError(f"{note=} must state the claim")
         status = "reproduced" if holds else "differs-explained"
-        row = Comparison(section, quantity, "", None, float(ndclab_value), None, status, note)
+        row = Comparison(section, quantity, "", None, float(ndclab_value), None, status, note,
+                         "claim", test)
         self.rows.append(row)
         return row
 
@@ -237,8 +333,9 @@ class ReproTable:
             w = csv.writer(f, lineterminator="\n")
             w.writerow(COLUMNS)
             for r in self.rows:
-                w.writerow([r.section, r.quantity, r.unit, _fmt(r.source_value),
-                            _fmt(r.ndclab_value), _fmt(r.rel_diff), r.status, r.note])
+                w.writerow([r.section, r.kind, r.quantity, r.unit, _fmt(r.source_value),
+                            _fmt(r.ndclab_value), _fmt(r.rel_diff), r.status, r.basis,
+                            r.quote, r.note])
         return path
 
 

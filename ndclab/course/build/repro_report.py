@@ -7,10 +7,10 @@ from collections import Counter
 from pathlib import Path
 
 from ndclab.course.coursemap import LABS
-from ndclab.course.repro import STATUSES
+from ndclab.course.repro import KINDS, STATUSES
 
-__all__ = ["load_tables", "main", "readme_block", "report_markdown", "summary_counts",
-           "update_readme"]
+__all__ = ["SOURCES", "headline", "load_tables", "main", "readme_block", "report_markdown",
+           "summary_counts", "update_readme"]
 
 
 def load_tables(directory: Path) -> dict[str, list[dict[str, str]]]:
@@ -31,8 +31,17 @@ def load_tables(directory: Path) -> dict[str, list[dict[str, str]]]:
             for p in sorted(Path(directory).glob("lab[0-9][0-9].csv"))}
 
 
-def summary_counts(tables: dict[str, list[dict[str, str]]]) -> dict[str, Counter]:
-    """Count the rows by status for the ECP manual (labs 01–10) and the paper (labs 11–14).
+SOURCES = ("ECP manual", "O'Brien & O'Brien 2019")
+
+
+def _source(name: str) -> str:
+    return SOURCES[0] if int(name[3:5]) <= 10 else SOURCES[1]
+
+
+def summary_counts(tables: dict[str, list[dict[str, str]]]) -> dict[tuple[str, str], Counter]:
+    """Count the rows by source and kind, then by status.
+
+    The ECP manual is labs 01–10, the paper labs 11–14.
 
     Parameters
     ----------
@@ -42,22 +51,49 @@ def summary_counts(tables: dict[str, list[dict[str, str]]]) -> dict[str, Counter
 
     Returns
     -------
-    dict of str to collections.Counter
-        ``{"ECP manual": counts, "O'Brien & O'Brien 2019": counts}``, counts by status.
+    dict of (str, str) to collections.Counter
+        ``{(source, kind): counts by status}`` for every source and kind (empty counters
+        included).
     """
-    out = {"ECP manual": Counter(), "O'Brien & O'Brien 2019": Counter()}
+    out = {(src, kind): Counter() for src in SOURCES for kind in KINDS}
     for name, rows in tables.items():
-        key = "ECP manual" if int(name[3:5]) <= 10 else "O'Brien & O'Brien 2019"
-        out[key].update(r["status"] for r in rows)
+        for r in rows:
+            out[_source(name), r["kind"]][r["status"]] += 1
     return out
 
 
-def _counts_table(counts: dict[str, Counter]) -> list[str]:
-    lines = ["| source | " + " | ".join(STATUSES) + " | total |",
-             "|---|" + "---|" * (len(STATUSES) + 1)]
-    for src, c in counts.items():
-        lines.append(f"| {src} | " + " | ".join(str(c[s]) for s in STATUSES)
+def _counts_table(counts: dict[tuple[str, str], Counter]) -> list[str]:
+    lines = ["| source | kind | " + " | ".join(STATUSES) + " | total |",
+             "|---|---|" + "---|" * (len(STATUSES) + 1)]
+    for (src, kind), c in counts.items():
+        lines.append(f"| {src} | {kind} | " + " | ".join(str(c[s]) for s in STATUSES)
                      + f" | {sum(c.values())} |")
+    return lines
+
+
+def headline(counts: dict[tuple[str, str], Counter]) -> list[str]:
+    """One sentence per source: its printed numbers reproduced / approximate / differing.
+
+    Parameters
+    ----------
+    counts : dict of (str, str) to collections.Counter
+        As :func:`summary_counts` returns.
+
+    Returns
+    -------
+    list of str
+        Markdown bullet lines.
+    """
+    lines = []
+    for src in SOURCES:
+        c = counts[src, "printed"]
+        n = sum(c.values()) - c["not-determinable"]
+        if not n:
+            continue
+        rep, app, dif = c["reproduced"], c["approximate"], c["differs-explained"]
+        lines.append(f"- **{src}**: of {n} legible printed numbers, {rep} reproduced "
+                     f"({100 * rep / n:.0f} %), {app} approximate ({100 * app / n:.0f} %), "
+                     f"{dif} differ with the reason given; {c['not-determinable']} illegible.")
     return lines
 
 
@@ -77,22 +113,30 @@ def report_markdown(tables: dict[str, list[dict[str, str]]]) -> str:
     """
     slugs = {f"lab{lab.number:02d}": lab for lab in LABS}
     lines = ["# Reproduction report", "",
-             "Every number a lab reproduces, next to the source's value. `reproduced`: within "
-             "2 %; `approximate`: within 10 %; `differs-explained`: the note gives the reason; "
-             "`not-determinable`: the source value is illegible. The labs write these tables "
-             "when they run (`data/reproduction/labNN.csv`).", ""]
-    lines += _counts_table(summary_counts(tables)) + [""]
+             "Every number a lab reproduces, next to the source's value. Kinds: `printed`, a "
+             "number printed in the source (the section column says where); `derived`, the "
+             "source's own formula evaluated on its printed numbers (basis: the formula); "
+             "`claim`, a qualitative statement (basis: the test that decides it). Status: "
+             "`reproduced`, within 2 % or within the printed precision (half a unit of the "
+             "last printed digit); `approximate`, within 10 %; `differs-explained`, the note "
+             "gives the reason; `not-determinable`, the source value is illegible. The labs "
+             "write these tables when they run (`data/reproduction/labNN.csv`).", ""]
+    counts = summary_counts(tables)
+    lines += headline(counts) + [""] + _counts_table(counts) + [""]
     for name, rows in tables.items():
         lab = slugs.get(name)
         title = f"Lab {name[3:5]}: {lab.title}" if lab else name
         link = f"[{title}](../labs/{lab.slug}.ipynb)" if lab else title
         lines += [f"## {link}", "",
-                  "| section | quantity | unit | source | ndclab | rel. diff | status | note |",
-                  "|---|---|---|---|---|---|---|---|"]
+                  "| where | kind | quantity | unit | source | ndclab | rel. diff | status | "
+                  "note |",
+                  "|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             rel = f"{100 * float(r['rel_diff']):+.1f} %" if r["rel_diff"] else ""
-            note = r["note"].replace("|", "/")
-            lines.append(f"| {r['section']} | {r['quantity']} | {r['unit']} | "
+            extra = [f"{r['kind']}: {r['basis']}" if r["basis"] else "",
+                     f"OCR: '{r['quote']}'" if r["quote"] else "", r["note"]]
+            note = "; ".join(x for x in extra if x).replace("|", "/")
+            lines.append(f"| {r['section']} | {r['kind']} | {r['quantity']} | {r['unit']} | "
                          f"{r['source_value']} | {r['ndclab_value']} | {rel} | {r['status']} | "
                          f"{note} |")
         lines.append("")
@@ -119,10 +163,12 @@ def readme_block(tables: dict[str, list[dict[str, str]]]) -> str:
     """
     counts = summary_counts(tables)
     lines = [README_START, "",
-             "How many of the sources' values the labs reproduce (generated from "
-             "`data/reproduction/labNN.csv` by `make notebooks`; details in the book's "
-             "*Reproduction report*):", ""]
-    lines += _counts_table(counts) + ["", README_END]
+             "How many of the sources' numbers the labs reproduce (generated from "
+             "`data/reproduction/labNN.csv` by `make notebooks`; kinds, rules and every row in "
+             "the book's *Reproduction report*). Only `printed` rows are numbers of the "
+             "sources; `derived` rows evaluate the source's formulas on its numbers, `claim` "
+             "rows test its qualitative statements:", ""]
+    lines += headline(counts) + [""] + _counts_table(counts) + ["", README_END]
     return "\n".join(lines)
 
 
