@@ -8,6 +8,7 @@ parts:
       - file: course/map
       - file: course/instructors
       - file: course/reproduction
+      - file: course/calibration
   - caption: Theory
     chapters:
       - file: theory/sampled_data_rig

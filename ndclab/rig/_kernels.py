@@ -56,6 +56,8 @@ def _run_one(  # noqa: C901 - one flat loop is what numba optimises best
     has_fric = fcb[0] > 0 or fcb[1] > 0 or fcb[2] > 0
     sat_ticks_max, max_speed, max_defl = limits[0], limits[1], limits[2]
     u_drive_max = limits[3] / dnm  # drive torque limit in effort units (inf: none)
+    w_no_load = limits[4]  # back-EMF: no-load speed of disk 1, counts/s (inf: none)
+    vel0 = vel_idx[0]
     for i in range(3):
         stuck[i] = carry[b, i] > 0.5
     u_prev = carry[b, 3]
@@ -130,10 +132,13 @@ def _run_one(  # noqa: C901 - one flat loop is what numba optimises best
             out_u[b, j_out] = u_apply * (32.0 * 10.0 / 32768.0)
         # torques in N·m: cogging/ripple on disk 1, disturbance drive
         u_drive = u_apply  # the amplifier's current limit clips the torque command
-        if u_drive > u_drive_max:
-            u_drive = u_drive_max
-        elif u_drive < -u_drive_max:
-            u_drive = -u_drive_max
+        u_cap = u_drive_max
+        if w_no_load < np.inf and u_drive * x[vel0] > 0.0:  # motoring: back-EMF
+            u_cap = u_drive_max * max(0.0, 1.0 - abs(x[vel0]) / w_no_load)
+        if u_drive > u_cap:
+            u_drive = u_cap
+        elif u_drive < -u_cap:
+            u_drive = -u_cap
         tq[0] = 0.0
         tq[1] = 0.0
         tq[2] = 0.0

@@ -25,6 +25,7 @@ from ndclab.rig.hardware import (
 )
 from ndclab.rig.run import Abort, Run
 from ndclab.rig.trajectory import Trajectory
+from ndclab.rig.units import rad_to_counts
 from ndclab.rig.zoh import loop_radius, zoh_plant
 
 __all__ = [
@@ -116,17 +117,21 @@ class Rig:
         """Controller sampling period ``Ts * servo_multiple`` (s)."""
         return self.Ts * self.servo_multiple
 
-    def drive_torque_nm(self, control_v: ArrayLike) -> np.ndarray:
+    def drive_torque_nm(self, control_v: ArrayLike,
+                        speed_counts_s: ArrayLike | None = None) -> np.ndarray:
         """Return the torque (N·m) the drive applies on disk 1 for logged efforts `control_v` (V).
 
         The A.1i gain chain, ``khw / (ke ks kc)`` N·m per volt of this apparatus, clipped at
         ``imperfections.drive_torque_limit_nm`` as the kernel does (before the amplifier lag,
-        which is not applied here).
+        which is not applied here), and, with `speed_counts_s`, at the back-EMF limit of
+        ``imperfections.drive_no_load_speed_rad_s``.
 
         Parameters
         ----------
         control_v : ArrayLike
             Control efforts (DAC volts) as logged in ``Run.control_v``, any shape.
+        speed_counts_s : ArrayLike, optional
+            Disk 1's speed (counts/s) at the same samples, for the back-EMF limit.
 
         Returns
         -------
@@ -142,7 +147,15 @@ class Rig:
         v = np.asarray(control_v, dtype=float)
         torque = v / (KS * KC) * self.params.khw / KE
         lim = self.imperfections.drive_torque_limit_nm
-        return torque if lim is None else np.clip(torque, -lim, lim)
+        if lim is None:
+            return torque
+        w0 = self.imperfections.drive_no_load_speed_rad_s
+        if w0 is None or speed_counts_s is None:
+            return np.clip(torque, -lim, lim)
+        w = np.broadcast_to(np.asarray(speed_counts_s, dtype=float), torque.shape) / KE
+        motoring = torque * w > 0
+        cap = np.where(motoring, lim * np.clip(1.0 - np.abs(w) / w0, 0.0, 1.0), lim)
+        return np.clip(torque, -cap, cap)
 
     def check_stability(self, controller: Controller | Callback) -> bool:
         """Check that the sampled loop with the nominal linear model is stable; warn otherwise.
@@ -459,7 +472,9 @@ def _pack(rig: Rig, setup: _Setup, plants, ccs, u_ext) -> _KernelArgs:
     limits = np.array([sat_ticks,
                        np.inf if lim.max_speed_counts_s is None else lim.max_speed_counts_s,
                        np.inf if lim.max_deflection_counts is None else lim.max_deflection_counts,
-                       np.inf if imp.drive_torque_limit_nm is None else imp.drive_torque_limit_nm])
+                       np.inf if imp.drive_torque_limit_nm is None else imp.drive_torque_limit_nm,
+                       np.inf if imp.drive_no_load_speed_rad_s is None
+                       else rad_to_counts(imp.drive_no_load_speed_rad_s)])
     return _KernelArgs(
         Ad=np.stack([d[0] for d in disc]), Bu=np.stack([d[1] for d in disc]),
         Bt=np.stack([d[2] for d in disc]), pos=pos, vel=vel, n_disks=nd, x0=x0,

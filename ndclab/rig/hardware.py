@@ -83,6 +83,12 @@ class Imperfections:
         it give this torque. Default None: the linear A.1i gain chain up to the DAC's ±10 V
         (10 V x ``KAKTKP`` = 7 N·m). The manual gives no value; Lab 08 estimates one from the
         saturated 16,000-count step of §6.8i and tests it on the limit cycle of Fig. 6.8-3i.
+    drive_no_load_speed_rad_s : float or None
+        Back-EMF of the drive (needs `drive_torque_limit_nm`): the torque it can deliver in
+        the direction of disk 1's motion falls linearly with the speed, from the limit at
+        rest to zero at this speed of disk 1 (rad/s); braking torque keeps the full limit
+        (the amplifier's supply voltage, not its current limit, runs out at speed). Default
+        None: no speed dependence.
     """
 
     dac_saturation: bool = True
@@ -96,6 +102,7 @@ class Imperfections:
     amp_lag_s: float = 1e-3
     computation_delay: bool = False
     drive_torque_limit_nm: float | None = None
+    drive_no_load_speed_rad_s: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("dac_saturation", "dac_quantization", "encoder_quantization",
@@ -125,6 +132,15 @@ class Imperfections:
             if not (math.isfinite(lim) and lim > 0):
                 raise ValueError(f"drive_torque_limit_nm={lim!r} must be positive and finite")
             object.__setattr__(self, "drive_torque_limit_nm", float(lim))
+        w0 = self.drive_no_load_speed_rad_s
+        if w0 is not None:
+            if isinstance(w0, bool) or not isinstance(w0, int | float | np.floating):
+                raise TypeError(f"drive_no_load_speed_rad_s={w0!r} must be a real number or None")
+            if not (math.isfinite(w0) and w0 > 0):
+                raise ValueError(f"drive_no_load_speed_rad_s={w0!r} must be positive and finite")
+            if lim is None:
+                raise ValueError(f"drive_no_load_speed_rad_s={w0!r} needs drive_torque_limit_nm")
+            object.__setattr__(self, "drive_no_load_speed_rad_s", float(w0))
 
     @classmethod
     def ideal(cls) -> Imperfections:
@@ -133,8 +149,8 @@ class Imperfections:
         Returns
         -------
         Imperfections
-            All effects off (no friction, cogging, lag, quantization or saturation); the
-            drive torque limit stays None.
+            All effects off (no friction, cogging, lag, quantization or saturation, no drive
+            torque limit or back-EMF).
 
         Examples
         --------
@@ -143,7 +159,8 @@ class Imperfections:
         """
         return cls(dac_saturation=False, dac_quantization=False, encoder_quantization=False,
                    coulomb_nm=(0.0, 0.0, 0.0), breakaway_ratio=1.0, cogging_nm=0.0,
-                   ripple_fraction=0.0, amp_lag_s=0.0, computation_delay=False)
+                   ripple_fraction=0.0, amp_lag_s=0.0, computation_delay=False,
+                   drive_torque_limit_nm=None, drive_no_load_speed_rad_s=None)
 
 
 @dataclass(frozen=True)

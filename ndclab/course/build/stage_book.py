@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import csv
 import shutil
 import sys
 from pathlib import Path
 
 from ndclab.course.build.repro_report import load_tables, report_markdown
+from ndclab.course.calibration import calibration_markdown
 from ndclab.course.edition import write_edition
 from ndclab.course.repro import reproduction_dir
 
@@ -36,8 +38,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run ``python -m ndclab.course.build.stage_book --edition student labs book/labs``.
 
     Replaces the destination folder with the edition of the labs, then writes the course
-    map (``course/map.md``, ``course/course_map.png``) and the reproduction report
-    (``course/reproduction.md``) next to it.
+    map (``course/map.md``, ``course/course_map.png``), the reproduction report
+    (``course/reproduction.md``) and the calibration page (``course/calibration.md``, from
+    ``data/calibration.csv``) next to it.
 
     Parameters
     ----------
@@ -63,6 +66,10 @@ def main(argv: list[str] | None = None) -> int:
     report = course / "reproduction.md"
     report.write_text(report_markdown(load_tables(reproduction_dir())), encoding="utf-8")
     print(f"wrote {report}")
+    cal_rows = list(csv.DictReader((reproduction_dir().parent / "calibration.csv").open(
+        encoding="utf-8")))
+    (course / "calibration.md").write_text(calibration_markdown(cal_rows), encoding="utf-8")
+    print(f"wrote {course / 'calibration.md'}")
     return 0
 
 
