@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,25 +23,38 @@ REPRODUCED_RTOL = 0.02
 APPROXIMATE_RTOL = 0.10
 
 
-def printed_half_unit(value: float) -> float:
-    """Half a unit in the last digit of `value` as printed (its shortest decimal form).
+def printed_half_unit(value: float, printed: str = "") -> float:
+    """Half a unit in the last digit of `value` as printed.
+
+    The digits come from `printed` (the OCR text of the number, e.g. ``"Kv = .010"``) when a
+    number in it equals `value`, else from the shortest decimal form of `value`, which
+    drops trailing zeros (``0.010`` reads as ``0.01``).
 
     Parameters
     ----------
     value : float
         A number as the source prints it, e.g. ``0.04`` or ``200000``.
+    printed : str
+        The text that prints it, optional.
 
     Returns
     -------
     float
         ``0.005`` for ``0.04``, ``0.5`` for ``12`` or ``200000`` (trailing zeros of an
-        integer count as printed digits, the conservative reading).
+        integer count as printed digits, the conservative reading), ``0.0005`` for
+        ``printed=".010"``.
 
     Examples
     --------
     >>> printed_half_unit(0.04), printed_half_unit(16.13), printed_half_unit(200000)
     (0.005, 0.005, 0.5)
+    >>> printed_half_unit(0.01, "Kv = .010")
+    0.0005
     """
+    for token in re.findall(r"\d*\.\d+|\d+", printed.replace(",", "")):
+        if abs(float(token) - abs(float(value))) <= 1e-12 * max(1.0, abs(float(value))):
+            decimals = len(token.split(".")[1]) if "." in token else 0
+            return 0.5 * 10.0 ** (-decimals)
     text = repr(float(value)).lower()
     if "e" in text:
         mant, exp = text.split("e")
@@ -50,7 +64,8 @@ def printed_half_unit(value: float) -> float:
     return 0.5 * 10.0 ** (-decimals)
 
 
-def classify(source_value: float | None, ndclab_value: float) -> tuple[float | None, str]:
+def classify(source_value: float | None, ndclab_value: float,
+             printed: str = "") -> tuple[float | None, str]:
     """Return the relative difference and status of one comparison, by the course's rules.
 
     ``reproduced`` within 2 % or within the precision the source prints (half a unit of
@@ -64,6 +79,8 @@ def classify(source_value: float | None, ndclab_value: float) -> tuple[float | N
         The source's number; None where it is illegible.
     ndclab_value : float
         The value ndclab computes, finite.
+    printed : str
+        The OCR text of the source's number, if known: its digits set the precision.
 
     Returns
     -------
@@ -92,7 +109,8 @@ def classify(source_value: float | None, ndclab_value: float) -> tuple[float | N
     else:
         rel = (ndclab_value - source_value) / abs(source_value)
     if abs(rel) <= REPRODUCED_RTOL or (
-            abs(ndclab_value - source_value) <= printed_half_unit(source_value) * (1 + 1e-9)):
+            abs(ndclab_value - source_value)
+            <= printed_half_unit(source_value, printed) * (1 + 1e-9)):
         return rel, "reproduced"
     if abs(rel) <= APPROXIMATE_RTOL:
         return rel, "approximate"
@@ -223,7 +241,7 @@ class ReproTable:
             raise ValueError(f"kind={kind!r} must be 'printed' or 'derived' (claims: .claim)")
         if kind == "derived" and not basis.strip():
             raise ValueError(f"{quantity=} is derived: give the source's formula in basis=")
-        rel, status = classify(source_value, float(ndclab_value))
+        rel, status = classify(source_value, float(ndclab_value), quote)
         if status == "differs-explained" and not note.strip():
             raise ValueError(
                 f"{quantity=} differs from the source by {100 * rel:+.1f} %; give the reason "

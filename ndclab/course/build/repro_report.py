@@ -91,7 +91,8 @@ def headline(counts: dict[tuple[str, str], Counter]) -> list[str]:
         if not n:
             continue
         rep, app, dif = c["reproduced"], c["approximate"], c["differs-explained"]
-        lines.append(f"- **{src}**: of {n} legible printed numbers, {rep} reproduced "
+        noun = "number" if n == 1 else "numbers"
+        lines.append(f"- **{src}**: of {n} legible printed {noun}, {rep} reproduced "
                      f"({100 * rep / n:.0f} %), {app} approximate ({100 * app / n:.0f} %), "
                      f"{dif} differ with the reason given; {c['not-determinable']} illegible.")
     return lines

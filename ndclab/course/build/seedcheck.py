@@ -91,24 +91,26 @@ def section_span(text: str, section: str) -> tuple[int, int]:
     return start, min(later) if later else len(text)
 
 
-def number_forms(value: float) -> list[str]:
+def number_forms(value: float, shortest_only: bool = False) -> list[str]:
     """Return the ways `value` can be printed (sign dropped: OCR often loses it).
 
     Parameters
     ----------
     value : float
         The number.
+    shortest_only : bool
+        Only the shortest decimal form (no trailing zeros added).
 
     Returns
     -------
     list of str
-        Decimal forms that equal `value` (``"0.025"``, ``".025"``), with thousands
-        separators for large integers.
+        Decimal forms that equal `value` (``"0.025"``, ``".025"``, and with up to two
+        trailing zeros, ``"0.0250"``), with thousands separators for large integers.
 
     Examples
     --------
-    >>> number_forms(0.025)[:2]
-    ['0.025', '.025']
+    >>> number_forms(0.025)[:2], number_forms(1.6)[1]
+    (['0.025', '.025'], '1.60')
     >>> "200,000" in number_forms(200000)
     True
     """
@@ -117,16 +119,18 @@ def number_forms(value: float) -> list[str]:
     for d in range(0, 7):
         s = f"{v:.{d}f}"
         if abs(float(s) - v) <= 1e-9 * max(1.0, v):
-            forms.append(s)
-            if s.startswith("0."):
-                forms.append(s[1:])
+            for extra in range(1 if shortest_only else 3):  # trailing zeros: 1.6, 1.60
+                t = f"{v:.{d + extra}f}"
+                forms.append(t)
+                if t.startswith("0."):
+                    forms.append(t[1:])
             break
     if v >= 1000 and v == int(v):
         forms += [f"{int(v):,}", f"{int(v):,}".replace(",", " "), f"{int(v):,}".replace(",", ".")]
     return forms
 
 
-def printed_in(text: str, value: float) -> bool:
+def printed_in(text: str, value: float, shortest_only: bool = False) -> bool:
     """Whether `value` appears in `text` as a number (not inside a longer number).
 
     Parameters
@@ -135,6 +139,8 @@ def printed_in(text: str, value: float) -> bool:
         The OCR text to search.
     value : float
         The number.
+    shortest_only : bool
+        Only its shortest form counts (see :func:`number_forms`).
 
     Returns
     -------
@@ -146,7 +152,7 @@ def printed_in(text: str, value: float) -> bool:
     >>> printed_in("kp = 0.025 and 12.5 Hz", 0.025), printed_in("12.5 Hz", 12)
     (True, False)
     """
-    for form in number_forms(value):
+    for form in number_forms(value, shortest_only):
         if re.search(r"(?<![\d.])" + re.escape(form) + r"(?!\.?\d)", text):
             return True
     return False
