@@ -408,3 +408,61 @@ def test_plots_draw_on_given_axes():
     assert popov_criterion(G3, 6.0).plot(ax=axs[1, 1]) is axs[1, 1]
     assert stabplots.plot_circle(circle_criterion(G3, 0.0, 2.0), ax=axs[1, 0]) is axs[1, 0]
     plt.close(fig)
+
+
+def _hurwitz_limit(G):
+    """The largest k with 1 + k' G stable for all k' in [0, k]: bisection on closed-loop poles
+    (an oracle independent of the frequency response)."""
+    num = np.squeeze(G.num[0][0])
+    den = np.squeeze(G.den[0][0])
+
+    def stable(k):  # roots of den + k num
+        return bool(np.all(np.roots(np.polyadd(den, k * num)).real < 0))
+
+    lo, hi = 0.0, 1.0
+    while stable(hi):
+        lo, hi = hi, 2 * hi
+        if hi > 1e9:
+            return np.inf
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+def test_popov_never_passes_beyond_the_hurwitz_limit_lightly_damped():
+    # Routh on s^3 + 1.002 s^2 + 1.002 s + 1 + k: stable iff 1.002^2 > 1 + k, k < 0.004004.
+    # A 4000-point log grid steps over the resonance at 1 rad/s (half-power width 0.001).
+    G = ct.tf([1], [1, 0.002, 1]) * ct.tf([1], [1, 1])
+    assert not popov_criterion(G, 1.01 * 0.004004).passed
+    assert popov_criterion(G, 0.99 * 0.004004).passed
+    assert popov_criterion(G, 0.5).k_max <= 0.004004 * (1 + 1e-9)
+
+
+def test_popov_supremum_is_not_exceeded():
+    # 1/(s+1)^3: the Popov sector is [0, 8) (the Hurwitz limit, at the phase crossover
+    # w = sqrt 3, where Re G = -1/8 and the Popov line's slope does not matter).
+    G = ct.tf([1], [1, 3, 3, 1])
+    r = popov_criterion(G, 8.00004)
+    assert not r.passed and r.k_max <= 8.0 * (1 + 1e-12)
+
+
+def test_popov_k_max_is_below_the_hurwitz_limit_on_random_plants():
+    rng = np.random.default_rng(15)
+    for _ in range(30):
+        n = int(rng.integers(3, 6))
+        poles = []
+        while len(poles) < n:
+            if n - len(poles) >= 2 and rng.random() < 0.5:
+                wn, z = 10 ** rng.uniform(-1, 1), 10 ** rng.uniform(-3, -0.3)
+                poles += [complex(-z * wn, wn * np.sqrt(1 - z * z)),
+                          complex(-z * wn, -wn * np.sqrt(1 - z * z))]
+            else:
+                poles.append(-(10 ** rng.uniform(-1, 1)))
+        den = np.real(np.poly(poles))
+        G = ct.tf([den[-1]], den)  # unit DC gain
+        k_h = _hurwitz_limit(G)
+        r = popov_criterion(G, 1.0)
+        assert r.k_max <= k_h * (1 + 1e-6), (poles, r.k_max, k_h)
+        if np.isfinite(k_h):
+            assert not popov_criterion(G, 1.001 * k_h).passed

@@ -63,13 +63,14 @@ def test_margins_manual_pd_and_lqr():
 
 
 def test_pole_placement_full_order_gain_margin():
-    # §6.6i answer B: GM ~16 dB (full order), infinite (reduced). Ours: 19.2 dB at 11.1 Hz for
-    # the full order, plus a DC crossing (L(0) = S(0) Nstr(0)/(R(0) Dstr(0)) < 0) in both.
+    # §6.6i answer B: GM ~16 dB (full order), infinite (reduced). The manual's design (inner
+    # zeta 0.71, kd 0.055): 16.3 dB for the full order (2 digits printed: 0.5 dB), plus a DC
+    # crossing (L(0) = S(0) Nstr(0)/(R(0) Dstr(0)) < 0) in both.
     d = pole_placement(P2)
     full, red = loop_margins(d.full_open_loop()), loop_margins(d.reduced_open_loop())
     L0 = d.S[-1] / d.R[-1]
     np.testing.assert_allclose(red.all_gm_db, [-20 * math.log10(-L0)], rtol=1e-6)
-    np.testing.assert_allclose(max(full.all_gm_db), 19.2, atol=0.3)
+    np.testing.assert_allclose(max(full.all_gm_db), 16.0, atol=0.5)
 
 
 def test_margins_errors():
@@ -467,3 +468,31 @@ def test_margins_report_closed_loop_stability():
     assert np.any(control.feedback(L, 1).poles().real > 1.0)
     assert loop_margins(control.tf([1.0], [1.0, 1.0, 0.0])).closed_loop_stable is True
     assert loop_margins(control.c2d(control.tf([1.0], [1.0, 1.0, 0.0]), 0.1)).closed_loop_stable
+
+
+def test_delay_margin_uses_every_gain_crossover():
+    """A loop with a resonance that crosses |L| = 1 three times: the phase margin's own
+    crossover (1 rad/s) would allow PM/wc = 1.12 s of delay, but the crossover at 10 rad/s
+    goes unstable first. Oracle: the closed loop with a 12th-order Pade delay is stable at
+    0.98 x and unstable at 1.02 x the margin; at the margin L e^(-jw tau) = -1 there."""
+    s = control.tf("s")
+    L = 1.0 / (s * (s + 2)) * (s**2 + 6 * s + 225) / (s**2 + 0.1 * s + 100)
+    m = loop_margins(L)
+    assert m.closed_loop_stable and len(m.all_gain_crossovers_hz) == 3
+    # the first crossover's PM / wc (what sampling.ts_max gives from the usual margin)
+    naive = math.radians(m.all_pm_deg[0]) / (2 * math.pi * m.all_gain_crossovers_hz[0])
+    tau = m.delay_margin_s
+    assert tau < 0.5 * naive
+    for f, ok in ((0.98, True), (1.02, False)):
+        num, den = control.pade(f * tau, 12)
+        poles = control.feedback(L * control.tf(num, den), 1).poles()
+        assert bool(np.all(poles.real < 0)) is ok, f
+    w = 2 * math.pi * np.array(m.all_gain_crossovers_hz)
+    assert np.min(np.abs(1 + L(1j * w) * np.exp(-1j * w * tau))) < 1e-6
+
+
+def test_delay_margin_is_zero_for_an_unstable_loop():
+    # Issue #15 item 2: gm -17.8 dB, pm +74.4 deg, closed-loop poles at +1.65 +- 16.3j.
+    L = control.tf([1000, 2000], np.polymul([1, 0.7, 0], [1, 0.5, 260]))
+    m = loop_margins(L)
+    assert m.closed_loop_stable is False and m.delay_margin_s == 0.0

@@ -278,3 +278,29 @@ def test_fit_tf_sk_iteration_on_noisy_data():
     assert fit.rel_rms_error <= fit_tf(f, H, 3, 1, n_iter=3).rel_rms_error * (1 + 1e-9)
     true_p = np.sort_complex(G.poles())
     np.testing.assert_allclose(np.sort_complex(fit.poles), true_p, rtol=0.01)
+
+
+def test_fit_tf_refuses_non_integer_orders_and_infinite_weights():
+    f = np.logspace(-1, 1, 50)
+    H = control.tf([1.0], [1.0, 1.0])(2j * np.pi * f)
+    with pytest.raises(TypeError, match="n_poles=1.5"):
+        fit_tf(f, H, n_poles=1.5, n_zeros=0)
+    with pytest.raises(TypeError, match="n_zeros=True"):
+        fit_tf(f, H, n_poles=1, n_zeros=True)
+    w = np.ones_like(f)
+    w[3] = np.inf
+    with pytest.raises(ValueError, match="weights must be finite"):
+        fit_tf(f, H, n_poles=1, n_zeros=0, weights=w)
+
+
+def test_fit_tf_warns_on_an_unstable_pole_and_can_fit_stable():
+    # Data of 2/(s - 1): an exact fit has the pole at +1 rad/s. The stable fit reflects it to
+    # -1, where |2/(jw + 1)| = |2/(jw - 1)|: the magnitude fit stays exact (0 dB error).
+    f = np.logspace(-2, 1, 60)
+    H = control.tf([2.0], [1.0, -1.0])(2j * np.pi * f)
+    with pytest.warns(UserWarning, match="right half plane"):
+        fit = fit_tf(f, H, n_poles=1, n_zeros=0)
+    np.testing.assert_allclose(fit.poles, [1.0], rtol=1e-9)
+    sfit = fit_tf(f, H, n_poles=1, n_zeros=0, stable=True)
+    np.testing.assert_allclose(sfit.poles, [-1.0], rtol=1e-9)
+    assert sfit.rms_error_db < 1e-9

@@ -54,6 +54,12 @@ class Margins:
         left half plane, or inside the unit circle for a discrete loop); None for
         frequency-response data. **Margins mean nothing when it is False**: a negative
         ``gm_db`` then does not describe a tolerated gain reduction.
+    all_pm_deg, all_gain_crossovers_hz : tuple of float
+        The phase margin at every gain crossover (|L| = 1), and the crossovers (Hz).
+    delay_margin_s : float
+        The smallest pure delay that destabilises the loop: the minimum over every gain
+        crossover w_i of ``(PM_i mod 360 deg) / w_i`` (PM in rad), not only the crossover
+        of `pm_deg`; ``inf`` without a crossover, 0 when the loop is unstable.
     """
 
     gm_db: float
@@ -63,6 +69,9 @@ class Margins:
     all_gm_db: tuple = ()
     all_phase_crossovers_hz: tuple = ()
     closed_loop_stable: bool | None = None
+    all_pm_deg: tuple = ()
+    all_gain_crossovers_hz: tuple = ()
+    delay_margin_s: float = math.inf
 
 
 def loop_margins(L: control.LTI) -> Margins:
@@ -81,8 +90,8 @@ def loop_margins(L: control.LTI) -> Margins:
     Examples
     --------
     >>> m = loop_margins(control.tf([1.0], [1.0, 1.0, 0.0]))  # 1/(s(s+1))
-    >>> round(m.pm_deg, 1), m.gm_db
-    (51.8, inf)
+    >>> round(m.pm_deg, 1), m.gm_db, round(m.delay_margin_s, 3)
+    (51.8, inf, 1.151)
     """
     if not isinstance(L, control.LTI):
         raise TypeError(f"L={L!r} must be a python-control LTI system")
@@ -92,16 +101,22 @@ def loop_margins(L: control.LTI) -> Margins:
     gm_db = math.inf if not np.isfinite(gm) else 20 * math.log10(gm)
     pm = math.inf if not np.isfinite(pm) else float(pm)
     hz = [float(w) / (2 * math.pi) if np.isfinite(w) else math.nan for w in (wpc, wgc)]
-    gms, _, _, wpcs, _, _ = control.stability_margins(L, returnall=True)
+    gms, pms, _, wpcs, wgcs, _ = control.stability_margins(L, returnall=True)
     keep = [(g, w) for g, w in zip(gms, wpcs, strict=True) if g > 1e-12]  # drop |L(0)| = inf
+    cross = [(float(p), float(w)) for p, w in zip(pms, wgcs, strict=True)
+             if np.isfinite(p) and w > 0]
     stable = None
     if not isinstance(L, control.FrequencyResponseData):
         poles = control.feedback(L, 1).poles()
         stable = bool(np.all(np.abs(poles) < 1.0) if L.isdtime() else np.all(poles.real < 0))
+    delays = [math.radians(p % 360.0) / w for p, w in cross]
+    delay = 0.0 if stable is False else min(delays, default=math.inf)
     return Margins(gm_db=gm_db, pm_deg=pm, phase_crossover_hz=hz[0], gain_crossover_hz=hz[1],
                    all_gm_db=tuple(20 * math.log10(g) for g, _ in keep),
                    all_phase_crossovers_hz=tuple(float(w) / (2 * math.pi) for _, w in keep),
-                   closed_loop_stable=stable)
+                   closed_loop_stable=stable, all_pm_deg=tuple(p for p, _ in cross),
+                   all_gain_crossovers_hz=tuple(w / (2 * math.pi) for _, w in cross),
+                   delay_margin_s=float(delay))
 
 
 @dataclass(frozen=True)

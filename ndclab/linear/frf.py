@@ -382,6 +382,10 @@ def _check_fit_args(freq_hz, H, n_poles, n_zeros, weights, n_iter, n_integrators
         raise ValueError("freq_hz must be positive")
     if not (np.all(np.isfinite(H)) and np.all(H != 0)):
         raise ValueError("H must be finite and nonzero")
+    for name, value in (("n_poles", n_poles), ("n_zeros", n_zeros), ("n_iter", n_iter),
+                        ("n_integrators", n_integrators)):
+        if isinstance(value, bool) or not isinstance(value, int | np.integer):
+            raise TypeError(f"{name}={value!r} must be an int")
     if n_poles < 1:
         raise ValueError(f"{n_poles=} must be at least 1")
     if n_zeros < 0 or n_zeros > n_poles + n_integrators:
@@ -396,14 +400,16 @@ def _check_fit_args(freq_hz, H, n_poles, n_zeros, weights, n_iter, n_integrators
         wt = 1.0 / np.abs(H)
     else:
         wt = np.asarray(weights, dtype=float)
-        if wt.shape != f.shape or np.any(wt < 0) or not np.any(wt > 0):
-            raise ValueError("weights must be non-negative, not all zero, shaped like freq_hz")
+        if wt.shape != f.shape or not np.all(np.isfinite(wt)) or np.any(wt < 0) or not np.any(
+                wt > 0):
+            raise ValueError("weights must be finite, non-negative, not all zero, shaped like "
+                             "freq_hz")
     return f, H, wt
 
 
 def fit_tf(freq_hz: ArrayLike, H: ArrayLike, n_poles: int, n_zeros: int, *,
            weights: ArrayLike | None = None, n_iter: int = 30, n_integrators: int = 0,
-           tol: float = 1e-12) -> TfFit:
+           tol: float = 1e-12, stable: bool = False) -> TfFit:
     """Fit ``H(s) ≈ N(s) / (s^m D(s))`` by Sanathanan–Koerner iteration.
 
     The frequency axis is normalised by its largest value (``s̃ = jω/ω_max``), the
@@ -433,6 +439,10 @@ def fit_tf(freq_hz: ArrayLike, H: ArrayLike, n_poles: int, n_zeros: int, *,
         Known poles at the origin (e.g. 2 for a rigid body ``1/(J s²)``).
     tol : float
         Relative (and absolute) change of the normalised poles below which the iteration stops.
+    stable : bool
+        Reflect fitted poles in the right half plane to the left (``p -> -conj(p)``), which
+        keeps the fitted magnitude response and changes only the phase, so the model is
+        stable. Without it a right-half-plane pole raises a ``UserWarning``.
 
     Returns
     -------
@@ -463,6 +473,19 @@ def fit_tf(freq_hz: ArrayLike, H: ArrayLike, n_poles: int, n_zeros: int, *,
         if p_old is not None and np.allclose(p_new, p_old, rtol=tol, atol=tol):
             break
         p_old = p_new
+    roots = np.roots(den[::-1])
+    if np.any(roots.real > 0):
+        if stable:
+            # |jw - p| = |jw + conj(p)|: the reflected denominator keeps |D(jw)|, so the fitted
+            # magnitude is unchanged (the phase gains an all-pass factor)
+            roots = np.where(roots.real > 0, -roots.conj(), roots)
+            den = np.real(np.poly(roots))[::-1]
+        else:
+            import warnings
+
+            warnings.warn(f"fit_tf: pole(s) {np.round(roots[roots.real > 0] * w0, 4).tolist()} "
+                          "rad/s in the right half plane; pass stable=True for a stable fit",
+                          UserWarning, stacklevel=2)
     return _make_fit(f, H, num, den, w0, n_integrators, n_done)
 
 

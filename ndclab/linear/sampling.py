@@ -61,7 +61,9 @@ def sampling_phase_lag_deg(f_hz: ArrayLike, Ts: float, compute_delay: bool = Fal
 def ts_max(pm_deg: float, wc_rad_s: float) -> float:
     """Return the sampling period (s) whose delay lag ``w Ts`` uses up the phase margin.
 
-    Eq. 6.8-1i: ``Ts_max = PM / wc`` with PM in radians.
+    Eq. 6.8-1i: ``Ts_max = PM / wc`` with PM in radians. It uses one crossover; for a loop
+    with several gain crossovers the smallest destabilising delay is
+    ``analysis.loop_margins(L).delay_margin_s``.
 
     Parameters
     ----------

@@ -15,7 +15,7 @@ from ndclab.nonlinear.charloci import check_omega, default_omega, eval_ss, minim
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["PopovResult", "popov_criterion"]
+__all__ = ["PopovResult", "critical_frequencies", "popov_criterion"]
 
 
 @dataclass(frozen=True)
@@ -86,13 +86,62 @@ def _popov_line_max(x: np.ndarray, y: np.ndarray, q_hi: float) -> tuple[float, f
     return float(qs[i]), float(f[i])
 
 
+def _on_imag_axis(coeffs: np.ndarray, sign: float) -> np.ndarray:
+    """Coefficients in w (highest first) of p(sign j w) for the polynomial p(s)."""
+    n = coeffs.size - 1
+    return np.array([c * (sign * 1j) ** (n - i) for i, c in enumerate(coeffs)])
+
+
+def critical_frequencies(G: ct.StateSpace | ct.TransferFunction) -> np.ndarray:
+    """Frequencies (rad/s) a grid must hold to decide a frequency condition on `G` exactly.
+
+    The phase crossovers, where Im G(jw) = 0 (there Popov's condition does not depend on
+    the multiplier, and it is 1/k + Re G(jw) > 0), found as the real roots of the
+    polynomial Im[N(jw) D(-jw)], and a dense band around every lightly damped pole (ten
+    half-power widths each side), where a log grid would step over the resonance.
+
+    Parameters
+    ----------
+    G : control.StateSpace or control.TransferFunction
+        SISO linear system.
+
+    Returns
+    -------
+    numpy.ndarray
+        Increasing positive frequencies (rad/s).
+
+    Examples
+    --------
+    >>> w = critical_frequencies(ct.tf([1], [1, 3, 3, 1]))  # Im G(jw) = 0 at w = sqrt(3)
+    >>> bool(np.any(np.isclose(w, 3 ** 0.5, rtol=1e-9)))
+    True
+    """
+    tf = ct.tf(G)
+    num = np.atleast_1d(np.squeeze(tf.num[0][0])).astype(float)
+    den = np.atleast_1d(np.squeeze(tf.den[0][0])).astype(float)
+    P = np.polymul(_on_imag_axis(num, 1.0), _on_imag_axis(den, -1.0)).imag
+    P = np.trim_zeros(np.where(np.abs(P) > 1e-13 * np.abs(P).max(initial=0.0), P, 0.0), "f")
+    out = []
+    if P.size > 1:
+        r = np.roots(P)
+        out += [float(x.real) for x in r if abs(x.imag) <= 1e-9 * max(1.0, abs(x)) and x.real > 0]
+    for p in np.roots(den):
+        wn, sig = abs(p), -p.real
+        if p.imag > 0 and sig < 0.2 * wn:  # lightly damped: resonance narrower than a decade
+            out += list(np.linspace(max(wn - 10 * sig, 1e-12), wn + 10 * sig, 201))
+    return np.unique(np.array(out, dtype=float))
+
+
 def popov_criterion(G: ct.StateSpace | ct.TransferFunction, k: float, *,
                     omega: ArrayLike | None = None) -> PopovResult:
     """Popov criterion (Khalil Thm 7.3) for y = G u, u = -psi(y), psi in [0, k], time invariant.
 
     G must be SISO, strictly proper and Hurwitz (integrators are not handled). The condition
     1/k + Re G(jw) - q w Im G(jw) > 0 is linear in q at each w, so the feasible q is an
-    interval, computed exactly on the frequency grid.
+    interval, computed exactly on the frequency grid. The grid always holds the
+    `critical_frequencies` of G (its phase crossovers, where the condition is exact and
+    independent of q, and dense points around lightly damped poles), so the result never
+    claims a sector beyond the Hurwitz (Nyquist) limit.
 
     Parameters
     ----------
@@ -102,7 +151,8 @@ def popov_criterion(G: ct.StateSpace | ct.TransferFunction, k: float, *,
         Upper bound of the sector [0, k] of psi, positive and finite.
     omega : array_like or None
         Frequency grid in rad/s, 1-D, >= 0 and increasing; None uses a 4000-point log grid
-        set by the poles of G. The point w = 0 is always added.
+        set by the poles of G. The point w = 0 and the `critical_frequencies` are always
+        added.
 
     Returns
     -------
@@ -131,7 +181,7 @@ def popov_criterion(G: ct.StateSpace | ct.TransferFunction, k: float, *,
     if np.abs(S.D).max() > 0:
         raise ValueError(f"G must be strictly proper, D={S.D.tolist()}")
     w = default_omega(poles, 4000) if omega is None else check_omega(omega)
-    w = np.concatenate([[0.0], w[w > 0]])
+    w = np.unique(np.concatenate([[0.0], w[w > 0], critical_frequencies(S)]))
     g = eval_ss(S.A, S.B, S.C, S.D, 1j * w)[:, 0, 0]
     x, y = g.real, w * g.imag
     a, c = 1.0 / k + x, -y  # condition a + q c > 0
