@@ -1,5 +1,6 @@
 """Tests for rig.apparatus: the virtual Model 205 vs closed forms, invariants, python-control."""
 
+import os
 import warnings
 from dataclasses import replace
 
@@ -415,3 +416,29 @@ def test_bad_switches_and_encoders_are_refused():
     with pytest.raises(ValueError, match="reads encoder 3, but the plant has 2 disk"):
         Rig(config=2).run(PID(kp=0.1, encoder=3), step(100, dwell_s=0.1))
     assert not Rig(config=2).run(PID(kp=0.1, encoder=2), step(100, dwell_s=0.1)).aborted
+
+
+def test_run_batch_from_threads_under_the_workqueue_layer(tmp_path):
+    """Issue #15 item 16: numba's 'workqueue' threading layer aborts the process (exit 134)
+    when two threads launch a parallel kernel at once; the rig serialises its batches."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "threads.py"
+    script.write_text(
+        "import threading\n"
+        "from ndclab.rig import Rig, PID\n"
+        "from ndclab.rig.trajectory import step\n"
+        "rig = Rig(config=1)\n"
+        "ctrls = [PID(kp=0.1 * f, kd=0.016) for f in (0.5, 1.0, 1.5, 2.0)]\n"
+        "def work():\n"
+        "    for _ in range(5):\n"
+        "        rig.run_batch(ctrls, step(500, dwell_s=0.3))\n"
+        "ts = [threading.Thread(target=work) for _ in range(4)]\n"
+        "[t.start() for t in ts]\n"
+        "[t.join() for t in ts]\n"
+        "print('done')\n")
+    env = {**os.environ, "NUMBA_THREADING_LAYER": "workqueue"}
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         env=env, timeout=300)
+    assert out.returncode == 0 and "done" in out.stdout, out.stderr[-2000:]

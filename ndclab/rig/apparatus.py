@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields, replace
@@ -497,14 +498,22 @@ def _outputs(B: int, n: int, every: int):
     return z((B, 3, m)), z((B, m)), z((B, m)), z((B, 5)), z((B, 6))
 
 
+_PARALLEL_LOCK = threading.Lock()
+
+
 def _execute(rig: Rig, setup: _Setup, plants, ccs, controllers) -> list[Run]:
     n = setup.r.shape[0]
     args = _pack(rig, setup, plants, ccs, np.zeros((1, n)))  # u_ext: one shared zero row
     outs = _outputs(len(plants), n, setup.sample_every)
     # a batch spreads its runs over the cores; a single run stays on one core
-    kernel = _kernels.simulate_batch_parallel if len(plants) > 1 else _kernels.simulate_batch
     with np.errstate(all="ignore"):
-        kernel(*args.astuple(), setup.sample_every, *outs)
+        if len(plants) > 1:
+            # numba's parallel region is not re-entrant under every threading layer (the
+            # 'workqueue' layer aborts the process on concurrent launches): one at a time
+            with _PARALLEL_LOCK:
+                _kernels.simulate_batch_parallel(*args.astuple(), setup.sample_every, *outs)
+        else:
+            _kernels.simulate_batch(*args.astuple(), setup.sample_every, *outs)
     return [_make_run(rig, setup, outs, b, plants[b], controllers[b]) for b in range(len(plants))]
 
 

@@ -20,7 +20,8 @@ _PUSH_V = {1: 4.0, 2: 1.0}
 
 
 def _design(unit: int | None) -> statefb.PolePlacementDesign:
-    # A.3i on the unit's true Plant #2: 10 Hz, zeta = 1 inner PD; outer poles at 2.5 Hz.
+    # A.3i on the unit's true Plant #2: the manual's 10 Hz, zeta = 0.71 inner PD; outer poles
+    # at 2.5 Hz.
     return statefb.pole_placement(Rig(config=2, unit=unit).params)
 
 
@@ -28,7 +29,7 @@ def _design(unit: int | None) -> statefb.PolePlacementDesign:
 # identified model (Lab 01: J1 +0.2 %, khw -1.4 %) gives within 1-3 %, hence 5 %.
 @answer("6.1", kp=rel(0.05), kd=rel(0.05),
         hint="kp = wn^2 J1 / khw and kd = 2 zeta sqrt(kp J1 / khw), wn = 2 pi 10 rad/s, zeta = "
-             "1, with J1 and khw of your identified Plant #2.")
+             "1/sqrt(2) (the manual's design), with J1 and khw of your identified Plant #2.")
 def _inner(unit: int | None) -> dict[str, float]:
     pp = _design(unit)
     return {"kp": pp.inner.kp, "kd": pp.inner.kd}
@@ -48,10 +49,10 @@ def _outer(unit: int | None) -> dict[str, float]:
 
 
 # The margins of the full-order loop move by < 1 % between the true and the identified
-# model (71.3 deg, 19.2 dB): 2 deg and 1 dB leave room for reading a Bode plot.
+# model (71.4 deg, 16.3 dB): 2 deg and 1 dB leave room for reading a Bode plot.
 @answer("6.3", pm_deg=absolute(2.0), gm_db=absolute(1.0),
         hint="analysis.loop_margins(pp.full_open_loop()): the phase margin, and the gain "
-             "margin at the -180 deg crossing near 10-11 Hz (not the one at DC).")
+             "margin at the -180 deg crossing near 10 Hz (not the one at DC).")
 def _margins(unit: int | None) -> dict[str, float]:
     m = analysis.loop_margins(_design(unit).full_open_loop())
     k = int(np.argmax(m.all_phase_crossovers_hz))
