@@ -385,6 +385,11 @@ def test_callback_returning_nan_aborts_cleanly():
     run = Rig(config=1).run(Callback(lambda t, r, y: float("nan")), dwell(0.1))
     assert run.abort is not None and run.abort.limit == "divergence"
     assert np.all(np.isfinite(run.control_v)) and np.all(np.isfinite(run.encoders))
+    # issue #15 item 11: the reason names the callback and its value (not "value 1e+300")
+    assert "Callback controller returned nan" in str(run.abort) and "1e+300" not in str(run.abort)
+    # item 17: a callback that returns None is named
+    with pytest.raises(TypeError, match="Callback controller returned None"):
+        Rig(config=1).run(Callback(lambda t, r, y: None), dwell(0.1))
 
 
 def test_batch_runs_are_bit_identical_to_single_runs_and_read_only():

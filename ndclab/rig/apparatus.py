@@ -526,13 +526,20 @@ def _run_callback(rig: Rig, setup: _Setup, controller: Callback) -> Run:
     x0, pos, quant = args.x0, args.pos, rig.imperfections.encoder_quantization
     nd = rig.params.n_disks
     k = 0
+    bad = None  # the callback's non-finite return value, if any
     while k < n:
         seg = slice(k, min(k + m, n))
         th = np.zeros(3)
         th[:nd] = x0[0, pos[:nd]]
         y = np.floor(th + 0.5) if quant else th
-        u = float(controller.fn(k * rig.Ts, float(setup.r[k]), y))
+        out = controller.fn(k * rig.Ts, float(setup.r[k]), y)
+        try:
+            u = float(out)
+        except (TypeError, ValueError):
+            raise TypeError(f"the Callback controller returned {out!r} at t = {k * rig.Ts:.6g} s;"
+                            " it must return the control effort as a real number") from None
         if not math.isfinite(u):
+            bad = u
             u = 1e300  # the kernel turns it into a divergence abort
         # x0, xc0 and the carry row are updated in place by the kernel: the next segment
         # continues from where this one stopped
@@ -556,7 +563,14 @@ def _run_callback(rig: Rig, setup: _Setup, controller: Callback) -> Run:
     e = setup.sample_every
     dec = (full[0][:, :, ::e], full[1][:, ::e], full[2][:, ::e], full[3], full[4])
     dec[3][0, 4] = -(-int(full[3][0, 4]) // e)
-    return _make_run(rig, setup, dec, 0, rig.params, controller)
+    run = _make_run(rig, setup, dec, 0, rig.params, controller)
+    if bad is not None and run.abort is not None:
+        ab = run.abort
+        run = replace(run, abort=Abort(
+            limit=ab.limit, time_s=ab.time_s, value=bad, threshold=ab.threshold, disk=None,
+            message=f"Abort Control: the Callback controller returned {bad} (not a finite "
+                    f"effort) at t = {ab.time_s:.6g} s"))
+    return run
 
 
 _ABORT_MESSAGES = {
