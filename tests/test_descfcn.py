@@ -4,7 +4,11 @@ import control as ct
 import numpy as np
 import pytest
 
-from ndclab.nonlinear.descfcn import GainTableNonlinearity, predict_limit_cycles
+from ndclab.nonlinear.descfcn import (
+    DeadZoneNonlinearity,
+    GainTableNonlinearity,
+    predict_limit_cycles,
+)
 
 
 def test_gain_table_interpolates_in_log_amplitude():
@@ -70,3 +74,21 @@ def test_gain_table_rejects_bad_tables(amps, gains, match):
 def test_gain_table_rejects_negative_amplitude():
     with pytest.raises(ValueError, match="A="):
         GainTableNonlinearity([0.1, 1.0], [0.5, 1.0]).describing_function(-1.0)
+
+
+def test_dead_zone_amplitudes_inside_the_zone_predict_nothing_quickly():
+    """Issue #15 item 8: amplitudes below the dead zone's width gave 19,168 NaN of 19,169
+    points after 163 s. Inside the zone N(A) = 0: no limit cycle, and an answer at once."""
+    import time
+    import warnings
+
+    G = ct.tf([8], [1, 2, 2, 1])
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = predict_limit_cycles(G, DeadZoneNonlinearity(1.0), np.linspace(0.1, 0.9, 40))
+    assert r.amplitudes.size == 0 and r.response is None
+    assert time.perf_counter() - t0 < 5.0
+    # amplitudes across the zone: only those outside it are analysed
+    r2 = predict_limit_cycles(G, DeadZoneNonlinearity(0.5), np.linspace(0.1, 6.0, 60))
+    assert np.all(r2.amplitudes > 0.5)

@@ -163,13 +163,14 @@ class LimitCycleResult:
     amplitudes, frequencies : ndarray
         Amplitude at the nonlinearity input and frequency (rad/s) of each intersection of
         G(jw) with -1/N(A); empty when no limit cycle is predicted.
-    response : control.DescribingFunctionResponse
-        The python-control response (Nyquist data and N(A) values).
+    response : control.DescribingFunctionResponse or None
+        The python-control response (Nyquist data and N(A) values); None when no amplitude
+        has a nonzero describing function (e.g. all inside a dead zone).
     """
 
     amplitudes: np.ndarray
     frequencies: np.ndarray
-    response: ct.DescribingFunctionResponse
+    response: ct.DescribingFunctionResponse | None
 
 
 def predict_limit_cycles(G: ct.StateSpace | ct.TransferFunction,
@@ -208,8 +209,17 @@ def predict_limit_cycles(G: ct.StateSpace | ct.TransferFunction,
     if G.ninputs != 1 or G.noutputs != 1:
         raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
     A = np.asarray(amplitudes, dtype=float)
-    if A.ndim != 1 or A.size < 2 or np.any(A <= 0) or np.any(np.diff(A) <= 0):
-        raise ValueError(f"amplitudes={amplitudes!r} must be positive and increasing")
+    if A.ndim != 1 or A.size < 2 or not np.all(np.isfinite(A)) or np.any(A <= 0) \
+            or np.any(np.diff(A) <= 0):
+        raise ValueError(f"amplitudes={amplitudes!r} must be finite, positive and increasing")
+    if isinstance(nonlinearity, ct.DescribingFunctionNonlinearity):
+        # where N(A) = 0 (inside a dead zone) the loop is open and -1/N is at infinity: no
+        # limit cycle there, and python-control would refine NaNs for minutes
+        N = np.array([complex(nonlinearity.describing_function(a)) for a in A])
+        A = A[np.abs(N) > 0]
+        if A.size < 2:
+            empty = np.zeros(0)
+            return LimitCycleResult(amplitudes=empty, frequencies=empty, response=None)
     resp = ct.describing_function_response(G, nonlinearity, A, omega=omega, refine=True,
                                            warn_nyquist=False)
     pts = np.array(resp.intersections, dtype=float).reshape(-1, 2)
