@@ -282,6 +282,7 @@ def modal_free_decay(t: ArrayLike, y: ArrayLike, bands_hz: Sequence[tuple[float,
     -------
     ModalEstimate
         One `FreeResponse` per band and the modal ωn (rad/s) and ζ, in the order of `bands_hz`.
+        A ``UserWarning`` says when a band's decay rings outside that band (no mode in it).
 
     Examples
     --------
@@ -314,6 +315,14 @@ def modal_free_decay(t: ArrayLike, y: ArrayLike, bands_hz: Sequence[tuple[float,
     for lo, hi in bands:
         sos = signal.butter(order, [lo, hi], btype="bandpass", fs=fs, output="sos")
         yb = signal.sosfiltfilt(sos, y - y.mean())
-        modes.append(free_response(t[keep], yb[keep], n_cycles=n_cycles))
+        mode = free_response(t[keep], yb[keep], n_cycles=n_cycles)
+        f_d = mode.omega_d / (2 * np.pi)
+        if not lo <= f_d <= hi:
+            import warnings
+
+            warnings.warn(f"modal_free_decay: band ({lo:g}, {hi:g}) Hz holds no mode; the "
+                          f"band-passed decay rings at {f_d:.3g} Hz (the filter's leakage)",
+                          UserWarning, stacklevel=2)
+        modes.append(mode)
     return ModalEstimate(modes=tuple(modes), omega_n=np.array([m.omega_n for m in modes]),
                          zeta=np.array([m.zeta for m in modes]))
