@@ -61,6 +61,7 @@ test: lint unit nbval
 notebooks: $(VENV)/.stamp-test
 	$(PY) -m ndclab.course.build.run_notebooks labs
 	$(PY) -m ndclab.course.build.repro_report --readme README.md
+	$(PY) -m ndclab.course.calibration
 
 bench: $(VENV)/.stamp-test
 	@for b in bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

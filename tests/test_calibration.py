@@ -32,7 +32,7 @@ def test_back_emf_sets_the_terminal_speed():
 
 def test_back_emf_needs_a_current_limit_and_a_positive_speed():
     with pytest.raises(ValueError, match="needs drive_torque_limit_nm"):
-        Imperfections(drive_no_load_speed_rad_s=10.0)
+        Imperfections(drive_torque_limit_nm=None, drive_no_load_speed_rad_s=10.0)
     with pytest.raises(ValueError, match="drive_no_load_speed_rad_s=-1"):
         Imperfections(drive_torque_limit_nm=1.0, drive_no_load_speed_rad_s=-1.0)
     with pytest.raises(TypeError, match="drive_no_load_speed_rad_s=True"):

@@ -82,7 +82,7 @@ def test_reproduction_table_follows_the_rules(path):
             assert r["status"] == "not-determinable" or r["note"].strip(), where
             continue
         src = float(r["source_value"])
-        rel, status = classify(src, value)
+        rel, status = classify(src, value, r["quote"])
         # the CSV keeps 6 significant digits, so recomputed differences agree to ~1e-5
         assert math.isclose(float(r["rel_diff"]), rel, rel_tol=1e-3, abs_tol=1e-4), where
         assert r["status"] == status, f"{where}: status {r['status']} but rule gives {status}"
@@ -161,7 +161,11 @@ def test_printed_numbers_are_in_the_source_at_their_section(path):
         if r["quote"]:
             ok = r["quote"] in text and r["note"].strip()
         else:
-            ok = seedcheck.printed_in(text, float(r["source_value"]))
+            ok = seedcheck.printed_in(text, float(r["source_value"]), shortest_only=True)
+            if not ok and seedcheck.printed_in(text, float(r["source_value"])):
+                bad.append(f"{r['section']}: {r['quantity']} = {r['source_value']} is printed "
+                           "with trailing zeros: give quote= (its digits set the precision)")
+                continue
         if not ok:
             bad.append(f"{r['section']}: {r['quantity']} = {r['source_value']}")
     assert not bad, f"{path.name}: printed values not found in the source:\n" + "\n".join(bad)

@@ -88,9 +88,8 @@ def _at_torque_limit_ms(imp: Imperfections) -> float:
 
 
 def _pole_placement():
-    # the manual's §6.6i design: Ans. A prints kd = 0.056, the inner loop at 10 Hz with
-    # zeta = 0.71 (zeta = 1 would give kd = 0.078)
-    return statefb.pole_placement(ecp205.manual_plant(2), inner_zeta=1 / np.sqrt(2)).law()
+    # the manual's §6.6i design (the library default): Ans. A prints kd = 0.056
+    return statefb.pole_placement(ecp205.manual_plant(2)).law()
 
 
 def _limit_cycle_onset(imp: Imperfections) -> float:
@@ -189,12 +188,14 @@ def drive_models(base: Imperfections | None = None) -> list[DriveModel]:
     t_5v = 5.0 * ecp205.KAKTKP
     w0 = brentq(lambda w: _at_torque_limit_ms(limit(t_5v, w)) - 200.0, 8.0, 200.0, xtol=0.05)
     return [
-        DriveModel("linear", "A.1i gain chain up to the DAC's ±10 V (7 N·m)", base, (),
-                   "none"),
+        DriveModel("linear", "A.1i gain chain up to the DAC's ±10 V (7 N·m)",
+                   dataclasses.replace(base, drive_torque_limit_nm=None,
+                                       drive_no_load_speed_rad_s=None), (), "none"),
         DriveModel("current limit (Ans. B)", "amplifier current limit", limit(t_b),
                    ("sat_torque",), f"{t_b:.2f} N·m"),
         DriveModel("current limit (±5 V)", "amplifier current limit at §6.9i's 'linear "
-                   "DAC range of ±5 V'", limit(t_5v), ("§6.9i ±5 V",), f"{t_5v:.2f} N·m"),
+                   "DAC range of ±5 V' (the rig's default)", limit(t_5v), ("§6.9i ±5 V",),
+                   f"{t_5v:.2f} N·m"),
         DriveModel("current limit (±5 V) + back-EMF", "current limit, and the supply "
                    "voltage runs out at speed (torque falls linearly with disk-1 speed)",
                    limit(t_5v, w0), ("§6.9i ±5 V", "sat_torque"),
@@ -391,8 +392,9 @@ def calibration_markdown(rows: list[dict[str, str]]) -> str:
         "saturated 16,000-count step; a limit fitted to that step (or back-EMF) predicts "
         "the pole-placement sweep but breaks the LQR sweep or the limit cycle. The "
         "lag that would explain §6.5i's 14 dB makes §6.8i's 10 Hz PD loop unstable. The "
-        "rig keeps the linear drive by default (`Imperfections(drive_torque_limit_nm=...)` "
-        "selects one of these).", "",
+        "rig's default drive is the ±5 V current limit, the one model calibrated on a "
+        "statement about the drive itself and the one with the most predictions right "
+        "(`Imperfections(drive_torque_limit_nm=None)` restores the linear A.1i drive).", "",
         "| model | calibrated on | parameters | role | where | quantity | manual | rig | "
         "rel. diff |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:

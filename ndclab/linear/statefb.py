@@ -163,7 +163,7 @@ class PolePlacementDesign:
 def pole_placement(
     params: PlantParams,
     inner_wn_hz: float = 10.0,
-    inner_zeta: float = 1.0,
+    inner_zeta: float = 1.0 / np.sqrt(2.0),
     outer_wc_hz: float = 2.5,
     pattern: str = "135/180/225",
     a1: float = 240.0,
@@ -175,7 +175,10 @@ def pole_placement(
     params : PlantParams
         Plant #2 parameters; the reduced plant uses the mechanical form of A.3i.
     inner_wn_hz, inner_zeta : float
-        Inner PD (forward path, on theta1) natural frequency (Hz) and damping ratio.
+        Inner PD (forward path, on theta1) natural frequency (Hz) and damping ratio. The
+        defaults are the manual's design: §6.6i Ans. A prints kd = 0.056 (with e1 = 240 kd
+        = 13.3), which 10 Hz and zeta = 0.71 give (zeta = 1 would give kd = 0.078); the
+        damping of the A.3i script is illegible in the OCR.
     outer_wc_hz : float
         Radius (Hz) of the three desired outer-loop poles.
     pattern : str

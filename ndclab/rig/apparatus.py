@@ -14,7 +14,16 @@ from numpy.typing import ArrayLike
 
 from ndclab.rig import _kernels
 from ndclab.rig.controllers import Callback, CompiledController, Controller, compile_controller
-from ndclab.rig.ecp205 import KC, KE, KS, PlantParams, UnitHardware, manual_plant
+from ndclab.rig.ecp205 import (
+    KC,
+    KE,
+    KS,
+    PlantParams,
+    UnitHardware,
+    manual_plant,
+    mount_weights,
+    normalize_weights,
+)
 from ndclab.rig.hardware import (
     DISTURBANCE_NM_PER_V,
     Disturbance,
@@ -105,9 +114,9 @@ class Rig:
             raise TypeError(f"imperfections={self.imperfections!r} must be Imperfections")
         if not isinstance(self.limits, SafetyLimits):
             raise TypeError(f"limits={self.limits!r} must be SafetyLimits")
-        object.__setattr__(self, "weights", _check_weights(self.weights))
+        object.__setattr__(self, "weights", normalize_weights(self.weights))
         hardware, f_coulomb = draw_unit(self.unit)
-        params = _mount(hardware.plant(self.config, self.inertia), self.weights)
+        params = mount_weights(hardware.plant(self.config, self.inertia), self.weights)
         fc = plant_coulomb(self.config, self.imperfections.coulomb_nm, f_coulomb)
         object.__setattr__(self, "hardware", hardware)
         object.__setattr__(self, "params", params)
@@ -334,25 +343,7 @@ def _nominal_radius(controller: Controller, config: int, inertia: str, Ts: float
     cc = compile_controller(controller, Ts, config)
     if cc.open_loop:
         return 0.0
-    return loop_radius(_mount(manual_plant(config, inertia), weights), cc, Ts, delay)
-
-
-def _check_weights(weights) -> tuple[tuple[int, int, float], ...]:
-    """Validate ``Rig.weights`` as a tuple of (disk, n, radius_m) triples."""
-    try:
-        items = tuple(tuple(w) for w in weights)
-    except TypeError:
-        raise TypeError(f"weights={weights!r} must be a sequence of (disk, n, radius_m)") from None
-    for w in items:
-        if len(w) != 3:
-            raise ValueError(f"weights entry {w!r} must be (disk, n, radius_m)")
-    return items
-
-
-def _mount(params: PlantParams, weights: tuple) -> PlantParams:
-    for disk, n, radius in weights:
-        params = params.with_weights(disk, n, radius)
-    return params
+    return loop_radius(mount_weights(manual_plant(config, inertia), weights), cc, Ts, delay)
 
 
 @dataclass(frozen=True)
@@ -532,15 +523,9 @@ def _run_callback(rig: Rig, setup: _Setup, controller: Callback) -> Run:
         th = np.zeros(3)
         th[:nd] = x0[0, pos[:nd]]
         y = np.floor(th + 0.5) if quant else th
-        out = controller.fn(k * rig.Ts, float(setup.r[k]), y)
-        try:
-            u = float(out)
-        except (TypeError, ValueError):
-            raise TypeError(f"the Callback controller returned {out!r} at t = {k * rig.Ts:.6g} s;"
-                            " it must return the control effort as a real number") from None
+        u = _effort(controller.fn(k * rig.Ts, float(setup.r[k]), y), k * rig.Ts)
         if not math.isfinite(u):
-            bad = u
-            u = 1e300  # the kernel turns it into a divergence abort
+            bad, u = u, 1e300  # the kernel turns it into a divergence abort
         # x0, xc0 and the carry row are updated in place by the kernel: the next segment
         # continues from where this one stopped
         seg_args = replace(args, r=setup.r[seg], u_ext=np.full((1, seg.stop - k), u),
@@ -565,12 +550,18 @@ def _run_callback(rig: Rig, setup: _Setup, controller: Callback) -> Run:
     dec[3][0, 4] = -(-int(full[3][0, 4]) // e)
     run = _make_run(rig, setup, dec, 0, rig.params, controller)
     if bad is not None and run.abort is not None:
-        ab = run.abort
-        run = replace(run, abort=Abort(
-            limit=ab.limit, time_s=ab.time_s, value=bad, threshold=ab.threshold, disk=None,
-            message=f"Abort Control: the Callback controller returned {bad} (not a finite "
-                    f"effort) at t = {ab.time_s:.6g} s"))
+        msg = (f"Abort Control: the Callback controller returned {bad} (not a finite effort) at "
+               f"t = {run.abort.time_s:.6g} s")
+        run = replace(run, abort=replace(run.abort, value=bad, disk=None, message=msg))
     return run
+
+
+def _effort(out, t: float) -> float:
+    try:
+        return float(out)
+    except (TypeError, ValueError):
+        raise TypeError(f"the Callback controller returned {out!r} at t = {t:.6g} s; it must "
+                        "return the control effort as a real number") from None
 
 
 _ABORT_MESSAGES = {

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import control
@@ -24,6 +25,8 @@ __all__ = [
     "NOMINAL_UNIT",
     "DISK_PARTS",
     "brass_weight_inertia",
+    "mount_weights",
+    "normalize_weights",
     "manual_plant",
     "plant_matrices",
     "plant_ss",
@@ -372,6 +375,59 @@ class UnitHardware:
 
 #: The manual's apparatus (§6.1i): the parts of `UnitHardware` at their default values.
 NOMINAL_UNIT = UnitHardware()
+
+
+def normalize_weights(weights: Iterable) -> tuple[tuple[int, int, float], ...]:
+    """Validate extra brass weights as a tuple of ``(disk, n, radius_m)`` triples.
+
+    Parameters
+    ----------
+    weights : sequence of (disk, n, radius_m)
+        E.g. ``((1, 4, 0.09),)``: four weights at 9 cm on disk 1.
+
+    Returns
+    -------
+    tuple of tuple
+        The triples as tuples (the values are checked by `PlantParams.with_weights`).
+
+    Raises
+    ------
+    TypeError, ValueError
+        If `weights` is not a sequence of triples.
+    """
+    try:
+        items = tuple(tuple(w) for w in weights)
+    except TypeError:
+        raise TypeError(f"weights={weights!r} must be a sequence of (disk, n, radius_m)") from None
+    for w in items:
+        if len(w) != 3:
+            raise ValueError(f"weights entry {w!r} must be (disk, n, radius_m)")
+    return items
+
+
+def mount_weights(params: PlantParams, weights: Iterable) -> PlantParams:
+    """Return `params` with every ``(disk, n, radius_m)`` of `weights` mounted.
+
+    Parameters
+    ----------
+    params : PlantParams
+        The plant.
+    weights : sequence of (disk, n, radius_m)
+        Brass weights to add (see `normalize_weights`).
+
+    Returns
+    -------
+    PlantParams
+        The plant with the weights' inertia added to their disks.
+
+    Examples
+    --------
+    >>> round(mount_weights(manual_plant(3), ((1, 4, 0.09),)).J1, 6)  # 0.0024 + 0.016825
+    0.019225
+    """
+    for disk, n, radius in normalize_weights(weights):
+        params = params.with_weights(disk, n, radius)
+    return params
 
 
 def plant_matrices(params: PlantParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

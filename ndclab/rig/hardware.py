@@ -80,9 +80,13 @@ class Imperfections:
         Apply the control effort one sample late. Default False.
     drive_torque_limit_nm : float or None
         Largest torque the drive delivers (an amplifier current limit), N·m; commands beyond
-        it give this torque. Default None: the linear A.1i gain chain up to the DAC's ±10 V
-        (10 V x ``KAKTKP`` = 7 N·m). The manual gives no value; Lab 08 estimates one from the
-        saturated 16,000-count step of §6.8i and tests it on the limit cycle of Fig. 6.8-3i.
+        it give this torque. Default 3.5 = 5 V x ``KAKTKP``, calibrated on §6.9i: "the
+        system remains stable for inputs that result in control effort within the linear
+        DAC range of ± 5 V". With the manual's designs it then predicts the §6.9i LQR sweep
+        limit at 1/2 J2 (100 counts) and Fig. 6.8-3i's limit cycle within one 500-count
+        increment (4500 for 4000 counts), not the saturated 16,000-count step of §6.8i Ans.
+        B (the calibration page, ``ndclab.course.calibration``). None: the linear A.1i gain
+        chain up to the DAC's ±10 V (10 V x ``KAKTKP`` = 7 N·m).
     drive_no_load_speed_rad_s : float or None
         Back-EMF of the drive (needs `drive_torque_limit_nm`): the torque it can deliver in
         the direction of disk 1's motion falls linearly with the speed, from the limit at
@@ -101,7 +105,7 @@ class Imperfections:
     cogging_cycles_per_rev: float = 36.0
     amp_lag_s: float = 1e-3
     computation_delay: bool = False
-    drive_torque_limit_nm: float | None = None
+    drive_torque_limit_nm: float | None = 3.5
     drive_no_load_speed_rad_s: float | None = None
 
     def __post_init__(self) -> None:
