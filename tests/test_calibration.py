@@ -89,4 +89,5 @@ def test_the_data_table_has_the_studys_rows(rows):
     keys = {(r["model"], r["quantity"], r["role"]) for r in stored}
     assert {(r["model"], r["quantity"], r["role"]) for r in rows} <= keys
     page = calibration.calibration_markdown(stored)
-    assert page.startswith("# Calibration") and page.count("\n|") == len(stored) + 2
+    n_models = len({r["model"] for r in stored})  # one table (header, rule) per model
+    assert page.startswith("# Calibration") and page.count("\n|") == len(stored) + 2 * n_models

@@ -395,13 +395,22 @@ def calibration_markdown(rows: list[dict[str, str]]) -> str:
         "rig's default drive is the ±5 V current limit, the one model calibrated on a "
         "statement about the drive itself and the one with the most predictions right "
         "(`Imperfections(drive_torque_limit_nm=None)` restores the linear A.1i drive).", "",
-        "| model | calibrated on | parameters | role | where | quantity | manual | rig | "
-        "rel. diff |", "|---|---|---|---|---|---|---|---|---|"]
+        ]
+    models: dict[str, list[dict[str, str]]] = {}
     for r in rows:
-        unit = f" {r['unit']}" if r["unit"] else ""
-        lines.append(f"| {r['model']} | {r['calibrated_on']} | {r['parameters']} | "
-                     f"{r['role']} | {r['where']} | {r['quantity']} | {r['manual']}{unit} | "
-                     f"{r['rig']} | {r['rel_diff']} |")
+        models.setdefault(r["model"], []).append(r)
+    for name, group in models.items():
+        head = group[0]
+        lines += [f"## {name}", "",
+                  f"*Mechanism:* {head['mechanism']}. *Parameters:* {head['parameters']}. "
+                  f"*Calibrated on:* {head['calibrated_on']}.", "",
+                  "| where | quantity | manual | rig | rel. diff | role |",
+                  "|---|---|---|---|---|---|"]
+        for r in group:
+            unit = f" {r['unit']}" if r["unit"] else ""
+            lines.append(f"| {r['where']} | {r['quantity']} | {r['manual']}{unit} | "
+                         f"{r['rig']} | {r['rel_diff']} | {r['role']} |")
+        lines.append("")
     return "\n".join(lines) + "\n"
 
 
