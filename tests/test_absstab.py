@@ -466,3 +466,13 @@ def test_popov_k_max_is_below_the_hurwitz_limit_on_random_plants():
         assert r.k_max <= k_h * (1 + 1e-6), (poles, r.k_max, k_h)
         if np.isfinite(k_h):
             assert not popov_criterion(G, 1.001 * k_h).passed
+
+
+def test_siso_circle_agrees_with_its_multivariable_cross_check_on_a_slow_rhp_pole():
+    """Issue #15 item 4: G = 1e4/((s + 1e4)(s - 5e-6)) has one RHP pole; the axis tolerance
+    relative to the largest pole (1e-9 x 1e4 = 1e-5) called it an imaginary-axis pole, so the
+    SISO test passed the sector [1e-7, 2e-7] while its multivariable cross-check failed."""
+    G = ct.tf([1e4], np.polymul([1, 1e4], [1, -5e-6]))
+    r = circle_criterion(G, 1e-7, 2e-7)
+    assert r.n_unstable == 1 and r.mimo.n_unstable == 1
+    assert r.passed == r.mimo.passed

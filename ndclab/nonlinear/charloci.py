@@ -185,8 +185,9 @@ def classify_poles(poles: ArrayLike) -> tuple[int, np.ndarray, np.ndarray]:
 
     Poles closer than 1e-4 * max(1, max|p|) are grouped; a repeated pole (an integrator
     chain, say) comes out of an eigenvalue solver spread around its true value, but the
-    group mean is accurate. A group whose mean has |Re| <= 1e-9 * max(1, max|p|) lies on
-    the imaginary axis; any other group counts as right-half plane when its mean has Re > 0.
+    group mean is accurate. A group whose mean has |Re| <= 1e-10 * max(1, max|p|) lies on
+    the imaginary axis; any other group counts as right-half plane when its mean has Re > 0
+    (so a slow unstable pole at 5e-6 beside a fast one at 1e4 rad/s stays unstable).
 
     Parameters
     ----------
@@ -219,7 +220,7 @@ def classify_poles(poles: ArrayLike) -> tuple[int, np.ndarray, np.ndarray]:
     for g in groups:
         members = np.array(g)
         mean = members.mean()
-        if abs(mean.real) <= 1e-9 * scale:
+        if abs(mean.real) <= 1e-10 * scale:  # a group mean is accurate to ~eps * scale
             if mean.imag >= -1e-9 * scale:
                 axis_w.append(abs(mean.imag) if abs(mean.imag) <= 1e-9 * scale else mean.imag)
                 spread.append(np.max(np.abs(members - mean)))
