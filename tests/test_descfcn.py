@@ -92,3 +92,30 @@ def test_dead_zone_amplitudes_inside_the_zone_predict_nothing_quickly():
     # amplitudes across the zone: only those outside it are analysed
     r2 = predict_limit_cycles(G, DeadZoneNonlinearity(0.5), np.linspace(0.1, 6.0, 60))
     assert np.all(r2.amplitudes > 0.5)
+
+
+def _df_by_quadrature(f, A, n=20000):
+    """First-harmonic gain of y = f(x) for x = A sin(theta): (1/(pi A)) int f sin d(theta)."""
+    th = (np.arange(n) + 0.5) * (2 * np.pi / n)
+    return float(np.sum(f(A * np.sin(th)) * np.sin(th)) * (2 * np.pi / n) / (np.pi * A))
+
+
+def test_describing_functions_of_any_slope_match_quadrature():
+    """Issue #15 item 12: saturation and dead zone of any slope, and Coulomb friction, against
+    the first-harmonic integral computed numerically (midpoint rule, 20,000 points)."""
+    from ndclab.nonlinear.descfcn import coulomb_df, deadzone_df, saturation_df
+
+    k, a, d, F = 2.5, 1.5, 0.7, 0.4
+    for A in (0.3, 1.0, 2.5, 10.0):
+        sat = _df_by_quadrature(lambda x: np.clip(k * x, -a, a), A)
+        dz = _df_by_quadrature(lambda x: k * np.sign(x) * np.maximum(np.abs(x) - d, 0), A)
+        cou = _df_by_quadrature(lambda x: F * np.sign(x), A)
+        np.testing.assert_allclose(saturation_df(A, a, slope=k), sat, rtol=1e-6)
+        np.testing.assert_allclose(deadzone_df(A, d, slope=k), dz, rtol=1e-6, atol=1e-12)
+        np.testing.assert_allclose(coulomb_df(A, F), cou, rtol=1e-6)
+    with pytest.raises(ValueError, match="slope=-1"):
+        saturation_df(1.0, 1.0, slope=-1.0)
+    with pytest.raises(ValueError, match="force=0"):
+        coulomb_df(1.0, 0.0)
+    with pytest.raises(ValueError, match="amplitude="):
+        coulomb_df([1.0, np.nan], 1.0)

@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike
 
 __all__ = [
     "saturation_df",
+    "coulomb_df",
     "deadzone_df",
     "relay_hysteresis_df",
     "DeadZoneNonlinearity",
@@ -19,41 +20,85 @@ __all__ = [
     "GainTableNonlinearity",
 ]
 
-def saturation_df(amplitude: ArrayLike, limit: float = 1.0) -> np.ndarray:
-    r"""Closed-form describing function of the unit-slope saturation sat(u) = clip(u, -a, a).
+def _positive(name: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+        raise TypeError(f"{name}={value!r} must be a real number")
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name}={value!r} must be positive and finite")
+    return float(value)
 
-    N(A) = 1 for A <= a, else (2/pi) [asin(a/A) + (a/A) sqrt(1 - (a/A)^2)].
+
+def _amplitudes(amplitude: ArrayLike) -> np.ndarray:
+    A = np.asarray(amplitude, dtype=float)
+    if np.any(~np.isfinite(A)) or np.any(A <= 0):
+        raise ValueError(f"amplitude={amplitude!r} must be positive and finite")
+    return A
+
+
+def saturation_df(amplitude: ArrayLike, limit: float = 1.0, slope: float = 1.0) -> np.ndarray:
+    r"""Closed-form describing function of the saturation y = clip(k u, -a, a).
+
+    With the breakpoint d = a/k: N(A) = k for A <= d, else
+    (2k/pi) [asin(d/A) + (d/A) sqrt(1 - (d/A)^2)].
 
     Parameters
     ----------
     amplitude : array_like
         Amplitudes A > 0 of the sinusoidal input, any shape.
     limit : float
-        Saturation limit a > 0.
+        Output limit a > 0 (the input breakpoint for the default unit slope).
+    slope : float
+        Slope k > 0 of the linear part.
 
     Returns
     -------
     numpy.ndarray
-        Real gains N(A) in (0, 1], same shape as `amplitude`.
+        Real gains N(A) in (0, k], same shape as `amplitude`.
 
     Examples
     --------
     >>> round(float(saturation_df(2.0, 1.0)), 6)  # (2/pi)(pi/6 + sqrt(3)/4)
     0.608998
+    >>> round(float(saturation_df(2.0, 2.0, slope=2.0)), 6)  # the same shape, twice the gain
+    1.217996
     """
-    if not limit > 0:
-        raise ValueError(f"{limit=} must be positive")
-    A = np.asarray(amplitude, dtype=float)
-    if np.any(A <= 0):
-        raise ValueError(f"amplitude={amplitude!r} must be positive")
-    r = np.minimum(limit / A, 1.0)
-    return (2 / np.pi) * (np.arcsin(r) + r * np.sqrt(1 - r * r))
+    limit, k = _positive("limit", limit), _positive("slope", slope)
+    A = _amplitudes(amplitude)
+    r = np.minimum(limit / k / A, 1.0)
+    return k * (2 / np.pi) * (np.arcsin(r) + r * np.sqrt(1 - r * r))
 
 
-def deadzone_df(amplitude: ArrayLike, width: float) -> np.ndarray:
-    """Return the describing function of a unit-slope dead zone of half-width d.
+def coulomb_df(amplitude: ArrayLike, force: float) -> np.ndarray:
+    r"""Return the describing function of Coulomb friction F sign(v), v a sinusoidal velocity.
 
-    N(A) = 1 - sat_df(A, d), with sat_df the saturation describing function `saturation_df`.
+    The ideal relay: N(A) = 4 F / (pi A), A the velocity amplitude. As a damper it is the
+    equivalent viscous coefficient c_eq = N(A): Coulomb friction damps small motions most.
+
+    Parameters
+    ----------
+    amplitude : array_like
+        Velocity amplitudes A > 0, any shape.
+    force : float
+        Friction force or torque F > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Real gains N(A), same shape as `amplitude`.
+
+    Examples
+    --------
+    >>> round(float(coulomb_df(1.0, np.pi / 4)), 12)
+    1.0
+    """
+    F = _positive("force", force)
+    return 4 * F / (np.pi * _amplitudes(amplitude))
+
+
+def deadzone_df(amplitude: ArrayLike, width: float, slope: float = 1.0) -> np.ndarray:
+    """Return the describing function of a dead zone of half-width d and slope k.
+
+    N(A) = k (1 - sat_df(A, d)), with sat_df the unit-slope `saturation_df`.
 
     Parameters
     ----------
@@ -61,20 +106,21 @@ def deadzone_df(amplitude: ArrayLike, width: float) -> np.ndarray:
         Amplitudes A > 0 of the sinusoidal input, any shape.
     width : float
         Half-width d > 0 of the dead zone.
+    slope : float
+        Slope k > 0 outside the zone.
 
     Returns
     -------
     numpy.ndarray
-        Real gains N(A) in [0, 1), 0 for A <= d, same shape as `amplitude`.
+        Real gains N(A) in [0, k), 0 for A <= d, same shape as `amplitude`.
 
     Examples
     --------
     >>> float(deadzone_df(0.5, 1.0))
     0.0
     """
-    if not width > 0:
-        raise ValueError(f"{width=} must be positive")
-    return 1.0 - saturation_df(amplitude, width)
+    width, k = _positive("width", width), _positive("slope", slope)
+    return k * (1.0 - saturation_df(amplitude, width))
 
 
 def relay_hysteresis_df(amplitude: ArrayLike, b: float, c: float) -> np.ndarray:
