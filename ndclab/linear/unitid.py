@@ -27,7 +27,7 @@ from ndclab.rig.ecp205 import PlantParams, brass_weight_inertia
 from ndclab.rig.hardware import Imperfections
 from ndclab.rig.trajectory import dwell, step
 
-__all__ = ["UnitIdentification", "disk_free_oscillation", "identify_unit"]
+__all__ = ["UnitIdentification", "disk_free_oscillation", "identify_unit", "plants_from_parts"]
 
 #: Four brass weights at 9 cm, the known inertia of the §6.1i disk tests (kg·m²).
 _JW = brass_weight_inertia(4, 0.09)
@@ -111,6 +111,46 @@ class UnitIdentification:
     plants: dict
 
 
+def plants_from_parts(*, J_d1: float, c_d1: float, k_d1: float, J_d2: float, c_d2: float,
+                      k_d2: float, khw: float, c_star: float) -> dict[int, PlantParams]:
+    """Assemble Plants #1-#3 from identified disks as §6.1i does (Lab 01's last step).
+
+    Plant #1: the lower disk with two weights at 9 cm, damping ``c_star J`` from the
+    spin-down. Plant #2: both disks with two weights each (J = J_d + J_w/2) on the shafts in
+    series. Plant #3: the unloaded disks, the middle one equal to the upper (§6.1i).
+
+    Parameters
+    ----------
+    J_d1, c_d1, k_d1, J_d2, c_d2, k_d2 : float
+        Inertia (kg·m²), damping (N·m·s/rad) and stiffness (N·m/rad) of the lower (1) and
+        upper (2) disk.
+    khw : float
+        Hardware gain.
+    c_star : float
+        Rigid-body damping c/J of Plant #1 (1/s).
+
+    Returns
+    -------
+    dict of int to PlantParams
+        ``{1: ..., 2: ..., 3: ...}``.
+
+    Examples
+    --------
+    >>> p = plants_from_parts(J_d1=0.0024, c_d1=0.007, k_d1=2.8, J_d2=0.0019, c_d2=0.001,
+    ...                       k_d2=2.7, khw=17.4, c_star=0.65)
+    >>> round(p[2].J1, 5), round(p[2].k1, 4)  # §6.1i answer B: 0.0108, 1.37
+    (0.01081, 1.3745)
+    """
+    J_p1 = J_d1 + _JW / 2
+    return {
+        1: PlantParams(config=1, J1=J_p1, c1=c_star * J_p1, khw=khw),
+        2: PlantParams(config=2, J1=J_p1, J2=J_d2 + _JW / 2, c1=c_d1, c2=c_d2,
+                       k1=k_d1 * k_d2 / (k_d1 + k_d2), khw=khw),
+        3: PlantParams(config=3, J1=J_d1, J2=J_d2, J3=J_d2, c1=c_d1, c2=c_d2, c3=c_d2,
+                       k1=k_d1, k2=k_d2, khw=khw),
+    }
+
+
 def identify_unit(unit: int | None = None, *,
                   imperfections: Imperfections | None = None) -> UnitIdentification:
     """Run the §6.1i procedure of Lab 01 on unit `unit` and assemble its Plants #1-#3.
@@ -146,13 +186,7 @@ def identify_unit(unit: int | None = None, *,
     spin_run = rig1.run(OpenLoop(), step(1.0, dwell_s=0.3), duration_s=3.0, sample_every=2)
     coast = spin_run.t > 0.32
     spin = spin_down(spin_run.t[coast], np.gradient(spin_run.enc(1), spin_run.t)[coast])
-    g = khw.khw
-    plants = {
-        1: PlantParams(config=1, J1=J_p1, c1=spin.c_star * J_p1, khw=g),
-        2: PlantParams(config=2, J1=J_p1, J2=upper.J + _JW / 2, c1=lower.c, c2=upper.c,
-                       k1=lower.k * upper.k / (lower.k + upper.k), khw=g),
-        3: PlantParams(config=3, J1=lower.J, J2=upper.J, J3=upper.J, c1=lower.c, c2=upper.c,
-                       c3=upper.c, k1=lower.k, k2=upper.k, khw=g),
-    }
+    plants = plants_from_parts(J_d1=lower.J, c_d1=lower.c, k_d1=lower.k, J_d2=upper.J,
+                               c_d2=upper.c, k_d2=upper.k, khw=khw.khw, c_star=spin.c_star)
     return UnitIdentification(unit=unit, tests=tests, lower=lower, upper=upper, khw=khw,
                               spin=spin, plants=plants)

@@ -251,12 +251,19 @@ def manual_plant(config: int = 2, inertia: str = "nominal") -> PlantParams:
         if config == 3:
             raise ValueError(f"inertia={inertia!r} is only defined for config 1 and 2")
         key = "J1" if config == 1 else "J2"
-        pair_9cm = brass_weight_inertia(2, 0.09)
-        if inertia == "half":
-            params[key] = params[key] - pair_9cm + brass_weight_inertia(2, 0.057)
-        else:
-            params[key] = params[key] + pair_9cm
+        params[key] += _payload_change(inertia)
     return PlantParams(config=config, khw=khw, **params)
+
+
+def _payload_change(inertia: str) -> float:
+    """§6.9i: inertia added to the top loaded disk, whose two weights sit at 9 cm nominally.
+
+    ``"half"`` moves them to 5.7 cm, ``"double"`` adds a second pair at 9 cm.
+    """
+    pair_9cm = brass_weight_inertia(2, 0.09)
+    if inertia == "half":
+        return brass_weight_inertia(2, 0.057) - pair_9cm
+    return pair_9cm if inertia == "double" else 0.0
 
 
 #: Physical disks of one apparatus used by each configuration (Fig. 6.1-2i): part 0 = lower
@@ -356,11 +363,7 @@ class UnitHardware:
         J = {part: self.J_disk[part] for part in parts}
         for part, n, radius in _PAYLOAD[config]:
             J[part] += brass_weight_inertia(n, radius)
-        if inertia != "nominal":  # the weights of the top loaded disk
-            top = parts[-1]
-            J[top] -= brass_weight_inertia(2, 0.09)
-            J[top] += brass_weight_inertia(2, 0.057) if inertia == "half" else \
-                brass_weight_inertia(4, 0.09)
+        J[parts[-1]] += _payload_change(inertia)  # the weights of the top loaded disk
         lo, up = self.k_shaft
         names = {}
         for i, part in enumerate(parts):

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.rig.ecp205 import DISK_PARTS, NOMINAL_UNIT, UnitHardware
+from ndclab.rig.ecp205 import DISK_PARTS, KAKTKP, NOMINAL_UNIT, UnitHardware
 from ndclab.rig.trajectory import Trajectory
 
 __all__ = [
@@ -105,7 +105,7 @@ class Imperfections:
     cogging_cycles_per_rev: float = 36.0
     amp_lag_s: float = 1e-3
     computation_delay: bool = False
-    drive_torque_limit_nm: float | None = 3.5
+    drive_torque_limit_nm: float | None = 5.0 * KAKTKP  # 3.5 N m: §6.9i, "± 5 V"
     drive_no_load_speed_rad_s: float | None = None
 
     def __post_init__(self) -> None:
@@ -129,22 +129,18 @@ class Imperfections:
             raise ValueError(f"coulomb_nm={c!r} must be finite and non-negative")
         if self.breakaway_ratio < 1.0:
             raise ValueError(f"breakaway_ratio={self.breakaway_ratio!r} must be >= 1")
-        lim = self.drive_torque_limit_nm
-        if lim is not None:
-            if isinstance(lim, bool) or not isinstance(lim, int | float | np.floating):
-                raise TypeError(f"drive_torque_limit_nm={lim!r} must be a real number or None")
-            if not (math.isfinite(lim) and lim > 0):
-                raise ValueError(f"drive_torque_limit_nm={lim!r} must be positive and finite")
-            object.__setattr__(self, "drive_torque_limit_nm", float(lim))
+        for name in ("drive_torque_limit_nm", "drive_no_load_speed_rad_s"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+                raise TypeError(f"{name}={value!r} must be a real number or None")
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name}={value!r} must be positive and finite")
+            object.__setattr__(self, name, float(value))
         w0 = self.drive_no_load_speed_rad_s
-        if w0 is not None:
-            if isinstance(w0, bool) or not isinstance(w0, int | float | np.floating):
-                raise TypeError(f"drive_no_load_speed_rad_s={w0!r} must be a real number or None")
-            if not (math.isfinite(w0) and w0 > 0):
-                raise ValueError(f"drive_no_load_speed_rad_s={w0!r} must be positive and finite")
-            if lim is None:
-                raise ValueError(f"drive_no_load_speed_rad_s={w0!r} needs drive_torque_limit_nm")
-            object.__setattr__(self, "drive_no_load_speed_rad_s", float(w0))
+        if w0 is not None and self.drive_torque_limit_nm is None:
+            raise ValueError(f"drive_no_load_speed_rad_s={w0!r} needs drive_torque_limit_nm")
 
     @classmethod
     def ideal(cls) -> Imperfections:
