@@ -46,31 +46,39 @@ $(VENV)/.stamp-book: pyproject.toml constraints.txt | $(PY)
 	$(PIP) install -q -c constraints.txt -e ".[book]"
 	@touch $@
 
+# numba compiles the simulation kernels once into its disk cache (next to their sources), so
+# no lab pays compile time; an edited kernel source re-warms it.
+KERNELS := ndclab/rig/_kernels.py ndclab/nonlinear/_ndc_kernel.py ndclab/nonlinear/mechanism_kernel.py
+
+$(VENV)/.warm-%: $(KERNELS) $(VENV)/.stamp-%
+	$(PY) -m ndclab warm
+	@touch $@
+
 lint: $(VENV)/.stamp-test
 	$(VENV)/bin/ruff check ndclab tests bench labs book
 
-unit: $(VENV)/.stamp-test
+unit: $(VENV)/.stamp-test $(VENV)/.warm-test
 	$(PY) -m pytest -q -n $(JOBS) tests --doctest-modules ndclab
 
-nbval: $(VENV)/.stamp-test
+nbval: $(VENV)/.stamp-test $(VENV)/.warm-test
 	$(PY) -m pytest -q -p no:cacheprovider -n $(JOBS) --dist loadfile \
 	    --nbval labs --nbval-sanitize-with tests/nbval_sanitize.cfg --nbval-kernel-name python3
 
 test: lint unit nbval
 
-notebooks: $(VENV)/.stamp-test
+notebooks: $(VENV)/.stamp-test $(VENV)/.warm-test
 	$(PY) -m ndclab.course.build.run_notebooks labs
 	$(PY) -m ndclab.course.build.repro_report --readme README.md
 	$(PY) -m ndclab.course.calibration
 
-bench: $(VENV)/.stamp-test
+bench: $(VENV)/.stamp-test $(VENV)/.warm-test
 	@for b in bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 EXECUTE  ?=
 
 # The site is built from the labs' stored outputs (checked by nbval in `make test`), in well
 # under a minute; EXECUTE=1 re-executes every lab first (`make notebooks`, minutes).
-book: $(VENV)/.stamp-book $(if $(EXECUTE),notebooks)
+book: $(VENV)/.stamp-book $(VENV)/.warm-book $(if $(EXECUTE),notebooks)
 	$(PY) -m ndclab.course.build.stage_book --edition $(EDITION) labs book/labs
 	$(VENV)/bin/jupyter-book build book -W -n --keep-going
 	$(PY) -m ndclab.course.build.check_site book/_build/html --edition $(EDITION)
@@ -98,7 +106,7 @@ site-test: $(VENV)/.stamp-test $(VENV)/.stamp-book | $(CHROMIUM)
 
 # The student's command: the student edition of every lab for UNIT in $(WORK)/ (notebooks
 # already there are never overwritten), then JupyterLab on that folder.
-lab-folder: $(VENV)/.stamp-lab
+lab-folder: $(VENV)/.stamp-lab $(VENV)/.warm-lab
 	$(PY) -m ndclab lab $(WORK) $(if $(UNIT),--unit $(UNIT))
 
 lab: lab-folder

@@ -14,8 +14,9 @@ The few names a lab's first cells use are also here: ``ndl.Rig``, ``ndl.PID``, `
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from ndclab.lazy import lazy_attributes
 
 __version__ = "0.1.0"
 
@@ -64,18 +65,4 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
     from ndclab.rig.trajectory import dwell, impulse, ramp, sine, step, sweep  # noqa: F401
 
 
-def __getattr__(name: str) -> Any:
-    """Import a subpackage or a top-level name on first access (PEP 562)."""
-    if name in _SUBPACKAGES:
-        return importlib.import_module(f"ndclab.{name}")
-    if name in _NAMES:
-        module = importlib.import_module(_NAMES[name])
-        value = module if module.__name__.endswith("." + name) else getattr(module, name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'ndclab' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    """Return the public names, for tab completion."""
-    return sorted(__all__)
+__getattr__, __dir__ = lazy_attributes(__name__, _SUBPACKAGES, _NAMES)

@@ -105,6 +105,14 @@ def _cmd_grade(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_warm(args: argparse.Namespace) -> int:
+    from ndclab.course.warm import warm_kernels
+
+    times = warm_kernels(progress=not args.quiet)
+    print("kernels ready: " + ", ".join(f"{k} {v:.1f} s" for k, v in times.items()))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``python -m ndclab COMMAND ...``; see ``python -m ndclab --help``.
 
@@ -151,6 +159,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--mem-mb", type=int, default=4096, help="kernel memory limit, MiB")
     p.add_argument("--cpu-s", type=int, default=600, help="kernel CPU-time limit, s")
     p.set_defaults(run=_cmd_grade)
+    p = sub.add_parser("warm", help="compile the simulation kernels once (numba's disk cache)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=_cmd_warm)
     args = parser.parse_args(argv)
     from ndclab.course.edition import EditionError
 

@@ -5,11 +5,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
-import control
 import numpy as np
 from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = [
     "compile_controller",
@@ -121,6 +123,8 @@ class CompiledController:
             Discrete system with four inputs ``(r, y1, y2, y3)`` (counts) and one output, the
             control effort; a static gain (no states) when ``nc == 0``.
         """
+        import control
+
         nc = self.Ac.shape[0]
         if nc == 0:
             return control.ss([], [], [], self.Dc.reshape(1, 4), Ts)

@@ -5,11 +5,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
 from ndclab.rig.units import COUNTS_PER_REV
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = [
     "KC",
@@ -508,6 +511,8 @@ def plant_ss(params: PlantParams) -> control.StateSpace:
     >>> sys.nstates, sys.ninputs, sys.noutputs
     (4, 1, 2)
     """
+    import control
+
     A, Bu, _ = plant_matrices(params)
     n = params.n_disks
     C = np.zeros((n, 2 * n))
@@ -545,6 +550,8 @@ def plant_tf_modal(config: int) -> dict[str, control.TransferFunction]:
     >>> sorted(G)
     ['theta1', 'theta2']
     """
+    import control
+
     s = np.array([1.0, 0.0])
     if config == 1:
         # Eq. 6.1-1i: theta/u = 1600 / (s (s + .83)).
