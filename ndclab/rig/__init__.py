@@ -56,6 +56,7 @@ _NAMES = {
     "plot_sweep": "plots",
     "plot_time": "plots",
     "plot_trajectory": "plots",
+    "closed_loop": "reference_loop",
     "simulate_python_control": "reference_loop",
     "CSV_COLUMNS": "run",
     "CSV_MAGIC": "run",
@@ -148,6 +149,7 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
         plot_trajectory,
     )
     from ndclab.rig.reference_loop import (  # noqa: F401
+        closed_loop,
         simulate_python_control,
     )
     from ndclab.rig.run import (  # noqa: F401

@@ -22,6 +22,8 @@ def _run_one(  # noqa: C901 - one flat loop is what numba optimises best
     r, u_ext, dist_series, dist_disk, pos_dist, fc, fs, cog, drive_nm, dist_nm,
     flags, limits, sample_every, out_enc, out_u, out_d, out_abort, carry,
 ):
+    if out_abort[b, 0] != 0:  # aborted in an earlier segment of a long run
+        return
     nx = Ad.shape[1]
     nc = Ac.shape[1]
     n = r.shape[0]
@@ -244,7 +246,8 @@ def simulate_batch(
     ``v = [r, y1, y2, y3]``. ``out_abort[b] = [code, tick, value, disk, n_samples]``.
     On return `x0`, `xc0` and
     `carry` (stuck flags, delayed effort, saturation ticks, applied effort) hold the final
-    state, so a run can be continued (used for Python callback controllers).
+    state, so a run can be continued (long runs in segments, Python callback controllers);
+    a run whose ``out_abort[b, 0]`` is already non-zero is skipped.
     """
     for b in range(Ad.shape[0]):
         _run_one(

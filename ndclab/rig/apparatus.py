@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import functools
 import math
-import threading
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.rig import _kernels
-from ndclab.rig.controllers import Callback, CompiledController, Controller, compile_controller
+from ndclab.rig._engine import Setup, execute, run_callback
+from ndclab.rig.controllers import Callback, Controller, compile_controller
 from ndclab.rig.ecp205 import (
     KC,
     KE,
@@ -25,7 +24,6 @@ from ndclab.rig.ecp205 import (
     normalize_weights,
 )
 from ndclab.rig.hardware import (
-    DISTURBANCE_NM_PER_V,
     Disturbance,
     Imperfections,
     SafetyLimits,
@@ -33,10 +31,9 @@ from ndclab.rig.hardware import (
     draw_unit,
     plant_coulomb,
 )
-from ndclab.rig.run import Abort, Run
+from ndclab.rig.run import Run
 from ndclab.rig.trajectory import Trajectory
-from ndclab.rig.units import rad_to_counts
-from ndclab.rig.zoh import loop_radius, zoh_plant
+from ndclab.rig.zoh import loop_radius
 
 __all__ = [
     "Rig",
@@ -251,12 +248,12 @@ class Rig:
             details are in ``Run.abort``.
         """
         self.check_stability(controller)
-        setup = _Setup.make(self, trajectory, duration_s, disturbance, sample_every,
+        setup = Setup.make(self, trajectory, duration_s, disturbance, sample_every,
                             initial_counts, clamp)
         if isinstance(controller, Callback):
-            return _run_callback(self, setup, controller)
+            return run_callback(self, setup, controller)
         cc = compile_controller(controller, self.Ts_control, self.params.n_disks)
-        return _execute(self, setup, [self.params], [cc], [controller])[0]
+        return execute(self, setup, [self.params], [cc], [controller])[0]
 
     def run_batch(
         self,
@@ -314,7 +311,7 @@ class Rig:
         items = list(items)
         if not items:
             raise ValueError("items must not be empty")
-        setup = _Setup.make(self, trajectory, duration_s, disturbance, sample_every,
+        setup = Setup.make(self, trajectory, duration_s, disturbance, sample_every,
                             initial_counts, clamp)
         n = self.params.n_disks
         if all(isinstance(p, PlantParams) for p in items):
@@ -325,7 +322,7 @@ class Rig:
                     raise ValueError(f"PlantParams config={p.config} differs from {self.config=}")
             self.check_stability(controller)
             cc = compile_controller(controller, self.Ts_control, n)
-            return _execute(self, setup, items, [cc] * len(items), [controller] * len(items))
+            return execute(self, setup, items, [cc] * len(items), [controller] * len(items))
         if controller is not None:
             raise ValueError("give either controllers as items or PlantParams with `controller`")
         for c in items:
@@ -334,7 +331,7 @@ class Rig:
         for c in items:
             self.check_stability(c)
         ccs = [compile_controller(c, self.Ts_control, n) for c in items]
-        return _execute(self, setup, [self.params] * len(items), ccs, items)
+        return execute(self, setup, [self.params] * len(items), ccs, items)
 
 
 @functools.lru_cache(maxsize=256)
@@ -344,257 +341,3 @@ def _nominal_radius(controller: Controller, config: int, inertia: str, Ts: float
     if cc.open_loop:
         return 0.0
     return loop_radius(mount_weights(manual_plant(config, inertia), weights), cc, Ts, delay)
-
-
-@dataclass(frozen=True)
-class _Setup:
-    """Validated, sampled inputs of a run (internal)."""
-
-    trajectory: Trajectory
-    r: np.ndarray
-    dist: Disturbance | None
-    dist_series: np.ndarray
-    sample_every: int
-    x_init: np.ndarray
-    clamp: tuple[int, ...]
-
-    @classmethod
-    def make(cls, rig, trajectory, duration_s, disturbance, sample_every, initial_counts, clamp):
-        if not isinstance(trajectory, Trajectory):
-            raise TypeError(f"trajectory={trajectory!r} must be an ndclab.rig.Trajectory")
-        T = trajectory.duration_s if duration_s is None else duration_s
-        if not (isinstance(T, int | float) and math.isfinite(T) and T > 0):
-            raise ValueError(f"duration_s={duration_s!r} must be positive")
-        if isinstance(sample_every, bool) or not isinstance(sample_every, int):
-            raise TypeError(f"sample_every={sample_every!r} must be an int")
-        if sample_every < 1:
-            raise ValueError(f"{sample_every=} must be >= 1")
-        if disturbance is not None and not isinstance(disturbance, Disturbance):
-            raise TypeError(f"disturbance={disturbance!r} must be a Disturbance or None")
-        n_disks = rig.params.n_disks
-        if disturbance is not None and disturbance.disk > n_disks:
-            raise ValueError(f"disturbance disk={disturbance.disk} but config={rig.config}")
-        clamp = tuple(int(d) for d in clamp)
-        for d in clamp:
-            if d not in range(1, n_disks + 1):
-                raise ValueError(f"clamp={clamp!r}: disks must be in 1..{n_disks}")
-        n = max(1, int(round(T / rig.Ts)))
-        t = np.arange(n) * rig.Ts
-        r = np.asarray(trajectory.sample(t), dtype=float)
-        d = np.zeros(n)
-        if disturbance is not None:
-            d += disturbance.volts
-            if disturbance.cycles_per_rev == 0.0:
-                d += disturbance.amplitude_v * np.sin(
-                    2 * np.pi * disturbance.freq_hz * t + disturbance.phase_rad)
-            if disturbance.trajectory is not None:
-                d += disturbance.trajectory.sample(t)
-        x = np.zeros(3)
-        if initial_counts is not None:
-            arr = np.asarray(initial_counts, dtype=float).ravel()
-            if arr.shape[0] != n_disks or not np.all(np.isfinite(arr)):
-                raise ValueError(f"initial_counts={initial_counts!r} needs {n_disks} finite values")
-            x[:n_disks] = arr
-        return cls(trajectory, r, disturbance, d, sample_every, x, clamp)
-
-
-@dataclass(frozen=True, eq=False)
-class _KernelArgs:
-    """The arrays of ``_kernels.simulate_batch``, named, in the kernel's argument order.
-
-    Leading dimension B (one row per run) unless noted; see the kernel for the layout.
-    """
-
-    Ad: np.ndarray  # (B, n, n) ZOH plant (with the amplifier lag state)
-    Bu: np.ndarray  # (B, n) effort input
-    Bt: np.ndarray  # (B, n, 3) torque inputs per disk
-    pos: np.ndarray  # (3,) state index of each disk position
-    vel: np.ndarray  # (3,) state index of each disk velocity
-    n_disks: int
-    x0: np.ndarray  # (B, n) initial plant state
-    Ac: np.ndarray  # (B, nc, nc) controller
-    Bc: np.ndarray  # (B, nc, 4)
-    Cc: np.ndarray  # (B, nc)
-    Dc: np.ndarray  # (B, 4)
-    xc0: np.ndarray  # (B, nc)
-    servo_multiple: int
-    r: np.ndarray  # (n_steps,) reference (counts)
-    u_ext: np.ndarray  # (1, n_steps) effort added to the controller output
-    dist_series: np.ndarray  # (1, n_steps) disturbance drive (V)
-    dist_disk: np.ndarray  # (B,) disk index of the disturbance drive
-    pos_dist: np.ndarray  # (B, 3) position-dependent disturbance: amplitude, cycles/rev, phase
-    coulomb: np.ndarray  # (B, 3) Coulomb friction (N·m)
-    breakaway: np.ndarray  # (B, 3) static friction (N·m)
-    cogging: np.ndarray  # (B, 3) cogging torque, ripple fraction, cycles/rev
-    drive_nm: np.ndarray  # (B,) drive torque per effort unit through the gain chain
-    dist_nm: np.ndarray  # (B,) disturbance-drive torque per volt
-    flags: np.ndarray  # (4,) bool: DAC saturation, DAC quantization, encoders, delay
-    limits: np.ndarray  # (4,) saturation ticks, speed, deflection, drive torque limit
-
-    def astuple(self) -> tuple:
-        """Return the fields in the kernel's positional order (no copies)."""
-        return tuple(getattr(self, f.name) for f in fields(self))
-
-
-def _pack(rig: Rig, setup: _Setup, plants, ccs, u_ext) -> _KernelArgs:
-    """Arrays for `_kernels.simulate_batch` (one row per run)."""
-    imp, lim = rig.imperfections, rig.limits
-    B, nd = len(plants), plants[0].n_disks
-    disc = [zoh_plant(p, imp.amp_lag_s, rig.Ts, setup.clamp) for p in plants]
-    pos, vel = disc[0][3], disc[0][4]
-    x0 = np.zeros((B, disc[0][0].shape[0]))
-    x0[:, pos[:nd]] = setup.x_init[:nd]
-    y0 = np.floor(setup.x_init + 0.5) if imp.encoder_quantization else setup.x_init
-    nc = max(c.Ac.shape[0] for c in ccs)
-    Ac, Bc, Cc = np.zeros((B, nc, nc)), np.zeros((B, nc, 4)), np.zeros((B, nc))
-    Dc, xc0 = np.zeros((B, 4)), np.zeros((B, nc))
-    for b, c in enumerate(ccs):
-        k = c.Ac.shape[0]
-        Ac[b, :k, :k], Bc[b, :k], Cc[b, :k], Dc[b] = c.Ac, c.Bc, c.Cc, c.Dc
-        xc0[b, :k] = c.initial_state(y0)
-    fc = np.tile(np.array(rig.coulomb_nm), (B, 1))
-    for d in setup.clamp:
-        fc[:, d - 1] = 0.0
-    dd = setup.dist
-    pos_dist = np.zeros((B, 3))
-    if dd is not None and dd.cycles_per_rev != 0.0:
-        pos_dist[:] = (dd.amplitude_v, dd.cycles_per_rev, dd.phase_rad)
-    sat_s = lim.max_saturation_s
-    sat_ticks = 0 if sat_s is None else max(1, math.ceil(sat_s / rig.Ts))
-    limits = np.array([sat_ticks,
-                       np.inf if lim.max_speed_counts_s is None else lim.max_speed_counts_s,
-                       np.inf if lim.max_deflection_counts is None else lim.max_deflection_counts,
-                       np.inf if imp.drive_torque_limit_nm is None else imp.drive_torque_limit_nm,
-                       np.inf if imp.drive_no_load_speed_rad_s is None
-                       else rad_to_counts(imp.drive_no_load_speed_rad_s)])
-    return _KernelArgs(
-        Ad=np.stack([d[0] for d in disc]), Bu=np.stack([d[1] for d in disc]),
-        Bt=np.stack([d[2] for d in disc]), pos=pos, vel=vel, n_disks=nd, x0=x0,
-        Ac=Ac, Bc=Bc, Cc=Cc, Dc=Dc, xc0=xc0, servo_multiple=rig.servo_multiple,
-        r=setup.r, u_ext=u_ext, dist_series=setup.dist_series.reshape(1, -1),
-        dist_disk=np.full(B, 0 if dd is None else dd.disk - 1, dtype=np.int64),
-        pos_dist=pos_dist, coulomb=fc, breakaway=fc * imp.breakaway_ratio,
-        cogging=np.tile([imp.cogging_nm, imp.ripple_fraction, imp.cogging_cycles_per_rev],
-                        (B, 1)),
-        drive_nm=np.array([p.khw / KE for p in plants]),
-        dist_nm=np.full(B, DISTURBANCE_NM_PER_V),
-        flags=np.array([imp.dac_saturation, imp.dac_quantization, imp.encoder_quantization,
-                        imp.computation_delay], dtype=np.bool_),
-        limits=limits)
-
-
-def _outputs(B: int, n: int, every: int):
-    m = -(-n // every)
-    z = np.zeros
-    return z((B, 3, m)), z((B, m)), z((B, m)), z((B, 5)), z((B, 6))
-
-
-_PARALLEL_LOCK = threading.Lock()
-
-
-def _execute(rig: Rig, setup: _Setup, plants, ccs, controllers) -> list[Run]:
-    n = setup.r.shape[0]
-    args = _pack(rig, setup, plants, ccs, np.zeros((1, n)))  # u_ext: one shared zero row
-    outs = _outputs(len(plants), n, setup.sample_every)
-    # a batch spreads its runs over the cores; a single run stays on one core
-    with np.errstate(all="ignore"):
-        if len(plants) > 1:
-            # numba's parallel region is not re-entrant under every threading layer (the
-            # 'workqueue' layer aborts the process on concurrent launches): one at a time
-            with _PARALLEL_LOCK:
-                _kernels.simulate_batch_parallel(*args.astuple(), setup.sample_every, *outs)
-        else:
-            _kernels.simulate_batch(*args.astuple(), setup.sample_every, *outs)
-    return [_make_run(rig, setup, outs, b, plants[b], controllers[b]) for b in range(len(plants))]
-
-
-def _run_callback(rig: Rig, setup: _Setup, controller: Callback) -> Run:
-    n, m = setup.r.shape[0], rig.servo_multiple
-    cc = CompiledController(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros(0), np.zeros(4),
-                            np.zeros(0, dtype=np.int64), True)
-    args = _pack(rig, setup, [rig.params], [cc], np.zeros((1, n)))
-    full = _outputs(1, n, 1)
-    x0, pos, quant = args.x0, args.pos, rig.imperfections.encoder_quantization
-    nd = rig.params.n_disks
-    k = 0
-    bad = None  # the callback's non-finite return value, if any
-    while k < n:
-        seg = slice(k, min(k + m, n))
-        th = np.zeros(3)
-        th[:nd] = x0[0, pos[:nd]]
-        y = np.floor(th + 0.5) if quant else th
-        u = _effort(controller.fn(k * rig.Ts, float(setup.r[k]), y), k * rig.Ts)
-        if not math.isfinite(u):
-            bad, u = u, 1e300  # the kernel turns it into a divergence abort
-        # x0, xc0 and the carry row are updated in place by the kernel: the next segment
-        # continues from where this one stopped
-        seg_args = replace(args, r=setup.r[seg], u_ext=np.full((1, seg.stop - k), u),
-                           dist_series=setup.dist_series[seg].reshape(1, -1))
-        outs = _outputs(1, seg.stop - k, 1)
-        outs = (*outs[:4], full[4])
-        with np.errstate(all="ignore"):
-            _kernels.simulate_batch(*seg_args.astuple(), 1, *outs)
-        cnt = int(outs[3][0, 4])
-        full[0][:, :, k:k + cnt], full[1][:, k:k + cnt], full[2][:, k:k + cnt] = (
-            outs[0][:, :, :cnt], outs[1][:, :cnt], outs[2][:, :cnt])
-        if outs[3][0, 0] != 0:
-            full[3][0] = outs[3][0]
-            full[3][0, 1] += k
-            full[3][0, 4] = k + cnt
-            break
-        k = seg.stop
-    else:
-        full[3][0, 4] = n
-    e = setup.sample_every
-    dec = (full[0][:, :, ::e], full[1][:, ::e], full[2][:, ::e], full[3], full[4])
-    dec[3][0, 4] = -(-int(full[3][0, 4]) // e)
-    run = _make_run(rig, setup, dec, 0, rig.params, controller)
-    if bad is not None and run.abort is not None:
-        msg = (f"Abort Control: the Callback controller returned {bad} (not a finite effort) at "
-               f"t = {run.abort.time_s:.6g} s")
-        run = replace(run, abort=replace(run.abort, value=bad, disk=None, message=msg))
-    return run
-
-
-def _effort(out, t: float) -> float:
-    try:
-        return float(out)
-    except (TypeError, ValueError):
-        raise TypeError(f"the Callback controller returned {out!r} at t = {t:.6g} s; it must "
-                        "return the control effort as a real number") from None
-
-
-_ABORT_MESSAGES = {
-    1: "Control effort saturated too long",
-    2: "Disk speed limit",
-    3: "Shaft deflection limit",
-    4: "Numerical divergence (unstable loop)",
-}
-
-
-def _make_run(rig: Rig, setup: _Setup, outs, b: int, params: PlantParams, controller) -> Run:
-    enc, u_v, d_v, ab, _ = outs
-    e = setup.sample_every
-    cnt = max(1, int(ab[b, 4]))
-    abort = None
-    code = int(ab[b, 0])
-    if code:
-        name = _kernels.ABORT_NAMES[code]
-        lim = rig.limits
-        threshold = {1: lim.max_saturation_s, 2: lim.max_speed_counts_s,
-                     3: lim.max_deflection_counts, 4: 1e15}[code]
-        value = float(ab[b, 2]) * (rig.Ts if code == 1 else 1.0)
-        disk = None if ab[b, 3] < 1 else int(ab[b, 3])
-        time_s = float(ab[b, 1]) * rig.Ts
-        abort = Abort(limit=name, time_s=time_s, value=value, threshold=float(threshold),
-                      disk=disk, message=_ABORT_MESSAGES[code])
-    meta = {"Ts": rig.Ts * e, "servo_Ts": rig.Ts, "sample_every": e, "config": rig.config,
-            "unit": rig.unit, "weights": rig.weights, "controller": repr(controller),
-            "trajectory": setup.trajectory, "imperfections": repr(rig.imperfections),
-            "params": repr(params),
-            "servo_multiple": rig.servo_multiple}
-    # The kernel never leaves NaN/inf (it aborts first) and the output rows belong to this
-    # run alone, so they are handed over without a copy; the reference is shared, so copied.
-    return Run._trusted(t=np.arange(cnt) * (rig.Ts * e), reference=setup.r[::e][:cnt].copy(),
-                        encoders=enc[b, :, :cnt], control_v=u_v[b, :cnt],
-                        disturbance_v=d_v[b, :cnt], abort=abort, meta=meta)

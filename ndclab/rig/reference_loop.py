@@ -15,16 +15,14 @@ from ndclab.rig.trajectory import Trajectory
 if TYPE_CHECKING:
     from ndclab.rig.apparatus import Rig
 
-__all__ = ["simulate_python_control"]
+__all__ = ["closed_loop", "simulate_python_control"]
 
 
-def simulate_python_control(rig: Rig, controller: Controller, trajectory: Trajectory,
-                            duration_s: float | None = None) -> np.ndarray:
-    """Simulate the same ideal sampled loop through python-control, as a reference.
+def closed_loop(rig: Rig, controller: Controller) -> control.StateSpace:
+    """Return the rig's ideal sampled loop as one discrete python-control system, from r.
 
     The plant is ``control.c2d(plant_ss(rig.params), Ts, 'zoh')``, the controller its
-    discrete `StateSpace`, joined by ``control.interconnect`` and simulated with
-    ``control.input_output_response``. Returns ``(n_disks + 1, n)``: positions and effort.
+    discrete `StateSpace`, joined by ``control.interconnect``.
 
     Parameters
     ----------
@@ -32,20 +30,17 @@ def simulate_python_control(rig: Rig, controller: Controller, trajectory: Trajec
         The apparatus; it must have ``Imperfections.ideal()`` and ``servo_multiple == 1``.
     controller : Controller
         The controller, compiled at ``rig.Ts`` (not a `Callback`).
-    trajectory : Trajectory
-        The reference (counts).
-    duration_s : float or None
-        Length of the simulation (s); None uses ``trajectory.duration_s``.
 
     Returns
     -------
-    numpy.ndarray
-        Shape ``(n_disks + 1, n_steps)``: the disk positions (counts, unquantized) then the
-        control effort, at ``t = k * rig.Ts``.
+    control.StateSpace
+        Discrete (``dt = rig.Ts``) system with input ``r`` (counts) and outputs the disk
+        positions ``y1..yn`` (counts, unquantized) and the effort ``u``.
     """
     imp = rig.imperfections
     if imp != Imperfections.ideal() or rig.servo_multiple != 1:
-        raise ValueError("simulate_python_control needs Imperfections.ideal() and servo_multiple=1")
+        raise ValueError("the ideal loop needs Imperfections.ideal() and servo_multiple=1, got "
+                         f"{imp!r} and servo_multiple={rig.servo_multiple}")
     n = rig.params.n_disks
     Ts = rig.Ts
     cc = compile_controller(controller, Ts, n)
@@ -59,9 +54,43 @@ def simulate_python_control(rig: Rig, controller: Controller, trajectory: Trajec
                        Ts, inputs=names, outputs=["u"])
     else:
         C = control.ss([], [], [], cc.Dc[cols].reshape(1, -1), Ts, inputs=names, outputs=["u"])
-    loop = control.interconnect([P, C], inplist=["r"], outlist=P.output_labels + ["u"])
+    return control.interconnect([P, C], inplist=["r"], outlist=P.output_labels + ["u"])
+
+
+def simulate_python_control(rig: Rig, controller: Controller, trajectory: Trajectory,
+                            duration_s: float | None = None, *,
+                            method: str = "input_output_response") -> np.ndarray:
+    """Simulate the same ideal sampled loop through python-control, as a reference.
+
+    The loop is `closed_loop` (ZOH plant and discrete controller joined by
+    ``control.interconnect``), simulated with ``control.input_output_response`` (python-
+    control's generic path) or ``control.forced_response`` (its linear path).
+
+    Parameters
+    ----------
+    rig : Rig
+        The apparatus; it must have ``Imperfections.ideal()`` and ``servo_multiple == 1``.
+    controller : Controller
+        The controller, compiled at ``rig.Ts`` (not a `Callback`).
+    trajectory : Trajectory
+        The reference (counts).
+    duration_s : float or None
+        Length of the simulation (s); None uses ``trajectory.duration_s``.
+    method : {"input_output_response", "forced_response"}
+        The python-control simulation function.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(n_disks + 1, n_steps)``: the disk positions (counts, unquantized) then the
+        control effort, at ``t = k * rig.Ts``.
+    """
+    sims = {"input_output_response": control.input_output_response,
+            "forced_response": control.forced_response}
+    if method not in sims:
+        raise ValueError(f"method={method!r} must be one of {sorted(sims)}")
+    loop = closed_loop(rig, controller)
     T = trajectory.duration_s if duration_s is None else duration_s
-    t = np.arange(int(round(T / Ts))) * Ts
-    r = trajectory.sample(t)
-    resp = control.input_output_response(loop, t, r)
+    t = np.arange(int(round(T / rig.Ts))) * rig.Ts
+    resp = sims[method](loop, t, trajectory.sample(t))
     return np.asarray(resp.outputs)
