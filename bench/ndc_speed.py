@@ -1,21 +1,26 @@
 """Speed of the NDC closed-loop kernel: PLRQC around the nonlinear voice-coil mechanism.
 
-Prints, side by side from one run (one core, after warm-up):
+The work: the full PLRQC loop (7th-order C, four U1 paths, U3 NDC, Tustin blocks, the
+algebraic-loop solve) around the Dahl-friction mechanism at 5 kHz, driven by a Gaussian
+disturbance. Contenders, each timed the same way (``time.perf_counter``, median of
+``REPEATS`` calls after one warm-up call, the designs prepared once outside the timing; each
+call builds its own discretisation):
 
-* ``ndc_steps_per_s``: CPU-time rate (``time.process_time``, one thread, so a loaded machine does
-  not distort it; best of three runs of 1e6 steps, every run printed) of the numba kernel
-  (``nonlinear.ndcsim.simulate``), full PLRQC loop (7th-order C, four U1 paths, U3 NDC, Tustin,
-  algebraic-loop solve) with the Dahl-friction mechanism;
-* ``ndc_ratio_vs_python_control``: the same loop as a python-control ``nlsys`` through
-  ``input_output_response`` (``nonlinear.ndcref.reference_simulation``);
-* ``ndc_max_abs_diff_linear``: max |difference| of y and u between the two on a linear case
-  (friction-free mechanism, small disturbance, no limit reached).
+* ``ndc_kernel``: ``nonlinear.ndcsim.simulate`` (numba), on 2e5 steps;
+* ``bare_loop``: the same loop stepped by a plain Python loop over the system's own update and
+  output functions (``ndcref.reference_simulation(method="loop")``), on 1500 steps;
+* ``input_output_response``: the same system through python-control's
+  ``input_output_response`` (``ndcref.reference_simulation``), on 1500 steps.
 
-Targets: >= 1e6 steps/s, >= 100x, <= 1e-9.  Runtime well under 60 s.
+Prints ``*_steps_per_s`` for each, ``ndc_vs_*`` ratios, the agreement of the kernel with the
+bare loop on the nonlinear run (``ndc_max_abs_diff_nonlinear``) and on a linear case
+(friction-free mechanism, small disturbance, no limit reached: ``ndc_max_abs_diff_linear``).
+Targets: >= 1e6 steps/s, >= 100x the bare loop, agreement <= 1e-9. Runtime well under 60 s.
 """
 
 from __future__ import annotations
 
+import statistics
 import time
 
 import numpy as np
@@ -26,7 +31,9 @@ from ndclab.obrien2019 import paper, voicecoil
 
 FS = 5000.0
 LIMITS = [0.014, 0.012, 0.005, 0.003]  # paper §6.7
-REPEATS = 3  # best of 3 runs of 1e6 steps (timeit's rule: the minimum is the least disturbed)
+REPEATS = 5
+N_KERNEL = 200_000  # 40 s of loop time
+N_REF = 1500  # the Python loops: 0.3 s of loop time
 
 
 def build_plrqc():
@@ -39,26 +46,31 @@ def build_plrqc():
     return P, ndc.design_plrqc(P, C, models, LIMITS, quiescent=CAS, u3=u3)
 
 
+def _median_s(fn, repeats: int = REPEATS) -> float:
+    fn()  # warm-up: numba cache load
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
 def main() -> None:
     P, q = build_plrqc()
     mech = voicecoil.Mechanism()
-    rng = np.random.default_rng(0)
-    n = 1_000_000
-    d = 0.05 * rng.standard_normal(n)
-    ndcsim.simulate(q, mech, d=d[:2000])  # warm-up (compilation)
-    times = []
-    for _ in range(REPEATS):
-        t0 = time.process_time()
-        r = ndcsim.simulate(q, mech, d=d)
-        times.append(time.process_time() - t0)
-    steps_ndc = n / min(times)
-
-    n_ref = 1500
-    t0 = time.process_time()
-    y_ref, u_ref = ndcref.reference_simulation(q, mech, d[:n_ref], FS)
-    t_ref = time.process_time() - t0
-    steps_ref = n_ref / t_ref
-    nonlin_diff = max(np.abs(r.y[:n_ref] - y_ref).max(), np.abs(r.u[:n_ref] - u_ref).max())
+    d = 0.05 * np.random.default_rng(0).standard_normal(N_KERNEL)
+    d_ref = d[:N_REF]
+    rates = {
+        "ndc_kernel": N_KERNEL / _median_s(lambda: ndcsim.simulate(q, mech, d=d)),
+        "bare_loop": N_REF / _median_s(
+            lambda: ndcref.reference_simulation(q, mech, d_ref, FS, method="loop")),
+        "input_output_response": N_REF / _median_s(
+            lambda: ndcref.reference_simulation(q, mech, d_ref, FS)),
+    }
+    r = ndcsim.simulate(q, mech, d=d)
+    y_ref, u_ref = ndcref.reference_simulation(q, mech, d_ref, FS, method="loop")
+    nonlin_diff = max(np.abs(r.y[:N_REF] - y_ref).max(), np.abs(r.u[:N_REF] - u_ref).max())
 
     lin = voicecoil.Mechanism(friction_n=0.0)
     d_lin = 0.002 * np.random.default_rng(1).standard_normal(3000)
@@ -68,12 +80,14 @@ def main() -> None:
 
     print(f"# PLRQC m={q.m}, bank orders {[b.nstates for b in q.blocks()]}, "
           f"mechanism states {mech.initial_state().size}, fs={FS:g} Hz, "
-          f"diverged={r.diverged}, rms u={np.std(r.u):.4g} V")
-    print(f"# numba runs (s per 1e6 steps): {', '.join(f'{t:.3f}' for t in times)}")
-    print(f"# python-control: {steps_ref:.4g} steps/s; nonlinear-run max diff {nonlin_diff:.3g}; "
-          f"linear-case max |u| {np.abs(r_lin.u).max():.3g} V")
-    print(f"ndc_steps_per_s={steps_ndc:.6g}")
-    print(f"ndc_ratio_vs_python_control={steps_ndc / steps_ref:.6g}")
+          f"diverged={r.diverged}, rms u={np.std(r.u):.4g} V, "
+          f"linear-case max |u| {np.abs(r_lin.u).max():.3g} V; median of {REPEATS} calls")
+    for name, rate in rates.items():
+        print(f"{name}_steps_per_s={rate:.4g}")
+    print(f"ndc_vs_bare_loop={rates['ndc_kernel'] / rates['bare_loop']:.4g}")
+    print(f"ndc_vs_input_output_response="
+          f"{rates['ndc_kernel'] / rates['input_output_response']:.4g}")
+    print(f"ndc_max_abs_diff_nonlinear={nonlin_diff:.3e}")
     print(f"ndc_max_abs_diff_linear={diff_lin:.3e}")
 
 

@@ -112,10 +112,13 @@ def reference_nlsys(arch: Architecture, plant: Plant, fs: float = 5000.0,
 
 
 def reference_simulation(arch: Architecture, plant: Plant, d: ArrayLike, fs: float = 5000.0,
-                         gains: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Run ``reference_nlsys`` with python-control's ``input_output_response``.
+                         gains: ArrayLike | None = None, *,
+                         method: str = "input_output_response") -> tuple[np.ndarray, np.ndarray]:
+    """Run ``reference_nlsys`` with python-control's ``input_output_response``, or bare.
 
     Returns (y, u), each (n_steps,), to compare with ``ndcsim.simulate`` on the same ``d``.
+    ``method="loop"`` calls the system's own update and output functions in a plain Python
+    loop (the bare per-step reference, without ``input_output_response``'s machinery).
 
     Parameters
     ----------
@@ -129,14 +132,24 @@ def reference_simulation(arch: Architecture, plant: Plant, d: ArrayLike, fs: flo
         Sample rate, Hz.
     gains : array_like or None
         Channel gains [k0, k1..km, k3], as in ``ndcsim.simulate`` (None: ones).
+    method : {"input_output_response", "loop"}
+        How the system is stepped.
 
     Returns
     -------
     y, u : numpy.ndarray
         Sensor signal and controller output, each (n_steps,), from zero initial state.
     """
+    if method not in ("input_output_response", "loop"):
+        raise ValueError(f"method={method!r} must be 'input_output_response' or 'loop'")
     d = np.asarray(d, dtype=float)
     sys = reference_nlsys(arch, plant, fs, gains)
+    if method == "loop":
+        x, out = np.zeros(sys.nstates), np.empty((2, d.size))
+        for k in range(d.size):
+            out[:, k] = sys.outfcn(k / fs, x, d[k:k + 1], None)
+            x = sys.updfcn(k / fs, x, d[k:k + 1], None)
+        return out[0], out[1]
     T = np.arange(d.size) / fs
     r = ct.input_output_response(sys, T, d[None, :], X0=np.zeros(sys.nstates))
     return r.outputs[0], r.outputs[1]
