@@ -24,6 +24,8 @@ from ndclab.rig.zoh import zoh_plant
 if TYPE_CHECKING:
     from ndclab.rig.apparatus import Rig
 
+__all__ = ["SEGMENT_STEPS", "Setup", "execute", "run_callback"]
+
 
 @dataclass(frozen=True)
 class Setup:
