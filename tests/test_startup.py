@@ -7,7 +7,7 @@ import sys
 
 from ndclab.course import warm
 
-HEAVY = ("control", "scipy.signal", "matplotlib", "numba")
+HEAVY = ("control", "scipy.signal", "matplotlib", "numba", "nbformat")
 
 
 def _loaded_after(code: str) -> list[str]:
@@ -32,6 +32,13 @@ def test_a_rig_run_needs_neither_python_control_nor_matplotlib():
 def test_models_still_import_python_control_when_asked():
     assert "control" in _loaded_after("from ndclab.rig import ecp205\n"
                                       "ecp205.plant_ss(ecp205.manual_plant(1))")
+
+
+def test_course_tools_load_on_use():
+    # a lab's bookkeeping import needs neither nbformat (editions) nor the widgets' matplotlib
+    assert _loaded_after("from ndclab.course import repro\nimport ndclab as ndl\n"
+                         "ndl.course.course_table()") == []
+    assert "nbformat" in _loaded_after("from ndclab.course import edition")
 
 
 def test_warm_runs_every_kernel_job():
