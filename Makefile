@@ -58,10 +58,10 @@ lint: $(VENV)/.stamp-test
 	$(VENV)/bin/ruff check ndclab tests bench labs book
 
 unit: $(VENV)/.stamp-test $(VENV)/.warm-test
-	$(PY) -m pytest -q -n $(JOBS) tests --doctest-modules ndclab
+	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup tests --doctest-modules ndclab
 
 nbval: $(VENV)/.stamp-test $(VENV)/.warm-test
-	$(PY) -m pytest -q -p no:cacheprovider -n $(JOBS) --dist loadfile \
+	NDCLAB_PROGRESS=0 $(PY) -m pytest -q -p no:cacheprovider -n $(JOBS) --dist loadfile \
 	    --nbval labs --nbval-sanitize-with tests/nbval_sanitize.cfg --nbval-kernel-name python3
 
 test: lint unit nbval

@@ -307,7 +307,8 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
         km = AsyncKernelManager(kernel_name="ndclab-sandbox", kernel_spec_manager=ksm)
         env = {k: v for k, v in os.environ.items() if not k.startswith(("NDCLAB_", "JPY_"))}
         env.update(HOME=str(work), MPLBACKEND="agg", PYDEVD_DISABLE_FILE_VALIDATION="1",
-                   MPLCONFIGDIR=str(work / ".matplotlib"), NDCLAB_WORK=str(work))
+                   MPLCONFIGDIR=str(work / ".matplotlib"), NDCLAB_WORK=str(work),
+                   NDCLAB_PROGRESS="0")
         client = NotebookClient(nb, km=km, timeout=timeout_s, allow_errors=True, iopub_timeout=60,
                                 kernel_name="ndclab-sandbox",
                                 resources={"metadata": {"path": str(work)}})

@@ -11,6 +11,8 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
+from ndclab.course.progress import PROGRESS_ENV
+
 __all__ = ["execute_notebook", "main"]
 
 
@@ -79,12 +81,16 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.pop("MPLBACKEND", None)  # the kernel must use the inline backend
     os.environ.setdefault("PYTHONHASHSEED", "0")
     os.environ["NDCLAB_WRITE_REPRO"] = "1"  # the reproduction tables are written by this tool
+    os.environ[PROGRESS_ENV] = "0"  # no progress bars in the stored outputs
     notebooks: list[Path] = []
     for p in args.paths:
         notebooks += sorted(p.glob("[0-9][0-9]_*.ipynb")) if p.is_dir() else [p]
-    for nb in notebooks:
-        print(f"executing {nb} ...", flush=True)
-        print(f"  done in {execute_notebook(nb):.1f} s", flush=True)
+    from tqdm import tqdm
+
+    with tqdm(notebooks, desc="executing", unit="notebook") as bar:
+        for nb in bar:
+            bar.set_postfix_str(nb.name)
+            bar.write(f"{nb}: {execute_notebook(nb):.1f} s")
     return 0
 
 
