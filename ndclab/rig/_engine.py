@@ -14,7 +14,7 @@ import numpy as np
 
 from ndclab.rig import _kernels
 from ndclab.rig.controllers import Callback, CompiledController
-from ndclab.rig.ecp205 import KE, PlantParams
+from ndclab.rig.ecp205 import KE
 from ndclab.rig.hardware import DISTURBANCE_NM_PER_V, Disturbance
 from ndclab.rig.run import Abort, Run
 from ndclab.rig.trajectory import Trajectory
@@ -38,6 +38,7 @@ class Setup:
     sample_every: int
     x_init: np.ndarray
     clamp: tuple[int, ...]
+    imperfections_repr: str  # for the runs' metadata, formatted once per batch
 
     @classmethod
     def make(cls, rig, trajectory, duration_s, disturbance, sample_every, initial_counts, clamp):
@@ -66,7 +67,8 @@ class Setup:
             if arr.shape[0] != n_disks or not np.all(np.isfinite(arr)):
                 raise ValueError(f"initial_counts={initial_counts!r} needs {n_disks} finite values")
             x[:n_disks] = arr
-        return cls(trajectory, n, rig.Ts, disturbance, sample_every, x, clamp)
+        return cls(trajectory, n, rig.Ts, disturbance, sample_every, x, clamp,
+                   repr(rig.imperfections))
 
     def inputs(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
         """Return the reference (counts) and disturbance drive (V) at steps ``k0 <= k < k1``."""
@@ -215,7 +217,8 @@ def execute(rig: Rig, setup: Setup, plants, ccs, controllers) -> list[Run]:
                     status[b, 1] += k0
             if not np.any(status[:, 0] == 0):
                 break
-    return [make_run(rig, setup, outs, b, plants[b], controllers[b], reference)
+    reprs = {id(p): repr(p) for p in plants}  # a batch often shares one PlantParams
+    return [make_run(rig, setup, outs, b, reprs[id(plants[b])], controllers[b], reference)
             for b in range(B)]
 
 
@@ -272,7 +275,7 @@ def run_callback(rig: Rig, setup: Setup, controller: Callback) -> Run:
     e = setup.sample_every
     dec = (full[0][:, :, ::e], full[1][:, ::e], full[2][:, ::e], full[3], full[4])
     dec[3][0, 4] = -(-int(full[3][0, 4]) // e)
-    run = make_run(rig, setup, dec, 0, rig.params, controller, r_all[::e])
+    run = make_run(rig, setup, dec, 0, repr(rig.params), controller, r_all[::e])
     if bad is not None and run.abort is not None:
         msg = (f"Abort Control: the Callback controller returned {bad} (not a finite effort) at "
                f"t = {run.abort.time_s:.6g} s")
@@ -296,7 +299,7 @@ ABORT_MESSAGES = {
 }
 
 
-def make_run(rig: Rig, setup: Setup, outs, b: int, params: PlantParams, controller,
+def make_run(rig: Rig, setup: Setup, outs, b: int, params: str, controller,
              reference: np.ndarray) -> Run:
     """Return the `Run` of row `b` of the kernel outputs (`reference`: decimated)."""
     enc, u_v, d_v, ab, _ = outs
@@ -316,9 +319,8 @@ def make_run(rig: Rig, setup: Setup, outs, b: int, params: PlantParams, controll
                       disk=disk, message=ABORT_MESSAGES[code])
     meta = {"Ts": rig.Ts * e, "servo_Ts": rig.Ts, "sample_every": e, "config": rig.config,
             "unit": rig.unit, "weights": rig.weights, "controller": repr(controller),
-            "trajectory": setup.trajectory, "imperfections": repr(rig.imperfections),
-            "params": repr(params),
-            "servo_multiple": rig.servo_multiple}
+            "trajectory": setup.trajectory, "imperfections": setup.imperfections_repr,
+            "params": params, "servo_multiple": rig.servo_multiple}
     # The kernel never leaves NaN/inf (it aborts first) and the output rows belong to this
     # run alone, so they are handed over without a copy; the reference is shared, so copied.
     return Run._trusted(t=np.arange(cnt) * (rig.Ts * e), reference=reference[:cnt].copy(),

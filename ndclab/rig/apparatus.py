@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ndclab.rig._engine import Setup, execute, run_callback
-from ndclab.rig.controllers import Callback, Controller, compile_controller
+from ndclab.rig.controllers import Callback, CompiledController, Controller, compile_controller
 from ndclab.rig.ecp205 import (
     KC,
     KE,
@@ -188,12 +188,26 @@ class Rig:
         """
         if isinstance(controller, Callback):
             return True
-        args = (controller, self.config, self.inertia, self.Ts_control,
-                self.imperfections.computation_delay, self.weights)
+        return self._check_compiled(controller, None)
+
+    def _check_compiled(self, controller: Controller, cc: CompiledController | None) -> bool:
+        """`check_stability`, reusing `cc` (this rig's compilation of it) on a cache miss."""
+        delay = self.imperfections.computation_delay
+        key = (controller, self.config, self.inertia, self.Ts_control, delay, self.weights)
         try:
-            rho = _nominal_radius(*args)
-        except TypeError:  # unhashable controller: no cache
-            rho = _nominal_radius.__wrapped__(*args)
+            rho = _RADIUS_CACHE.get(key)
+        except TypeError:  # an unhashable controller: no cache
+            key, rho = None, None
+        if rho is None:
+            if cc is None:
+                cc = compile_controller(controller, self.Ts_control, self.params.n_disks)
+            rho = 0.0 if cc.open_loop else loop_radius(
+                _nominal_plant(self.config, self.inertia, self.weights), cc, self.Ts_control,
+                delay)
+            if key is not None:
+                if len(_RADIUS_CACHE) >= _RADIUS_CACHE_SIZE:
+                    _RADIUS_CACHE.clear()
+                _RADIUS_CACHE[key] = rho
         if rho > 1.0 + 1e-9:
             warnings.warn(
                 f"the sampled closed loop of this {type(controller).__name__} controller is "
@@ -247,12 +261,14 @@ class Rig:
             The logged signals; if a safety limit tripped, truncated at the abort, whose
             details are in ``Run.abort``.
         """
-        self.check_stability(controller)
-        setup = Setup.make(self, trajectory, duration_s, disturbance, sample_every,
-                            initial_counts, clamp)
         if isinstance(controller, Callback):
+            setup = Setup.make(self, trajectory, duration_s, disturbance, sample_every,
+                               initial_counts, clamp)
             return run_callback(self, setup, controller)
         cc = compile_controller(controller, self.Ts_control, self.params.n_disks)
+        self._check_compiled(controller, cc)
+        setup = Setup.make(self, trajectory, duration_s, disturbance, sample_every,
+                           initial_counts, clamp)
         return execute(self, setup, [self.params], [cc], [controller])[0]
 
     def run_batch(
@@ -320,24 +336,26 @@ class Rig:
             for p in items:
                 if p.config != self.config:
                     raise ValueError(f"PlantParams config={p.config} differs from {self.config=}")
-            self.check_stability(controller)
             cc = compile_controller(controller, self.Ts_control, n)
+            self._check_compiled(controller, cc)
             return execute(self, setup, items, [cc] * len(items), [controller] * len(items))
         if controller is not None:
             raise ValueError("give either controllers as items or PlantParams with `controller`")
         for c in items:
             if isinstance(c, Callback):
                 raise TypeError("Callback controllers cannot run in a batch")
-        for c in items:
-            self.check_stability(c)
         ccs = [compile_controller(c, self.Ts_control, n) for c in items]
+        for c, cc in zip(items, ccs, strict=True):
+            self._check_compiled(c, cc)
         return execute(self, setup, [self.params] * len(items), ccs, items)
 
 
-@functools.lru_cache(maxsize=256)
-def _nominal_radius(controller: Controller, config: int, inertia: str, Ts: float,
-                    delay: bool, weights: tuple = ()) -> float:
-    cc = compile_controller(controller, Ts, config)
-    if cc.open_loop:
-        return 0.0
-    return loop_radius(mount_weights(manual_plant(config, inertia), weights), cc, Ts, delay)
+@functools.lru_cache(maxsize=64)
+def _nominal_plant(config: int, inertia: str, weights: tuple = ()) -> PlantParams:
+    return mount_weights(manual_plant(config, inertia), weights)
+
+
+#: spectral radius of the nominal sampled loop per (controller, config, inertia, Ts, delay,
+#: weights); large enough for a lab's batches (a design sweep of a few thousand controllers)
+_RADIUS_CACHE: dict[tuple, float] = {}
+_RADIUS_CACHE_SIZE = 8192

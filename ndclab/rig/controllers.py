@@ -558,7 +558,7 @@ def compile_controller(controller: object, Ts: float, n_disks: int) -> CompiledC
     ValueError
         If it reads an encoder the plant does not have.
     """
-    if not isinstance(controller, Controller):
+    if not callable(getattr(controller, "compile", None)):  # the Controller protocol, fast
         raise TypeError(
             f"controller={controller!r} must be a PID, GeneralForm, StateFeedback, OpenLoop "
             "or Callback"
