@@ -22,6 +22,7 @@ from scipy.optimize import brentq
 
 from ndclab.linear import design, statefb
 from ndclab.linear.analysis import loop_margins
+from ndclab.linear.measure import oscillation_onset
 from ndclab.linear.sampling import sampled_loop_radius
 from ndclab.rig import ecp205
 from ndclab.rig.apparatus import Rig
@@ -95,12 +96,8 @@ def _pole_placement():
 def _limit_cycle_onset(imp: Imperfections) -> float:
     """§6.8i procedure: 500-count increments until a sustained oscillation (or an abort)."""
     r2 = Rig(config=2, imperfections=imp, limits=SafetyLimits(max_deflection_counts=None))
-    law = _pole_placement()
-    for amp in range(500, 24001, 500):
-        run = r2.run(law, step(amp, dwell_s=3.0), duration_s=3.0)
-        if run.aborted or np.ptp(run.enc(2)[run.t > run.t[-1] - 0.5]) > 100:
-            return float(amp)
-    return float("nan")
+    onset = oscillation_onset(r2, _pole_placement(), range(500, 24001, 500)).amplitude
+    return float("nan") if onset is None else onset
 
 
 def _largest_sweep(controller_of: Callable, imp: Imperfections) -> float:

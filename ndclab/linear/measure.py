@@ -1,17 +1,32 @@
-"""Measurements on recorded responses: sine fits (§6.3i) and sustained oscillation (§6.5i)."""
+"""Measurements on responses: sine fits, sustained oscillation, the step that starts a cycle.
+
+Sine fits of §6.3i, the sustained-oscillation test of §6.5i, and §6.8i's search for the step
+height at which a loop no longer settles (a limit cycle), run on the rig.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ndclab.linear._records import check_record
+from ndclab.rig.trajectory import step
+
+if TYPE_CHECKING:
+    from ndclab.rig.apparatus import Rig
+    from ndclab.rig.controllers import Controller
+    from ndclab.rig.run import Run
 
 __all__ = [
+    "OnsetSearch",
     "SineFit",
+    "describe_step",
+    "oscillation_onset",
     "sine_fit",
     "sustained_oscillation",
 ]
@@ -137,3 +152,108 @@ def sustained_oscillation(t: ArrayLike, y: ArrayLike, *,
         raise ValueError(f"{early_s=} must lie before the last {last_s=} s of the record")
     early, late = np.ptp(yy[first]), np.ptp(yy[last])
     return bool(late > keep_ratio * early and late > min_pp)
+
+
+def describe_step(run: Run, amplitude: float, *, effort_limit_v: float = 10.0,
+                  encoder: int = 2, last_s: float = 0.5) -> str:
+    """One line on a step run: abort, saturated share, largest twist, final oscillation.
+
+    Parameters
+    ----------
+    run : Run
+        A step run of a two- or three-disk plant.
+    amplitude : float
+        The step height (counts), printed first.
+    effort_limit_v : float
+        DAC limit (V): the share of samples with ``|control_v| >= effort_limit_v`` is
+        reported as saturated.
+    encoder : int
+        Encoder whose peak-to-peak over the last `last_s` seconds is reported.
+    last_s : float
+        Length (s) of the final window.
+
+    Returns
+    -------
+    str
+        E.g. ``"  4500 counts: ran, saturated 12.0 % of the time, largest twist 2400
+        counts, last 0.5 s peak-to-peak 3100"``.
+    """
+    twist = np.max(np.abs(run.enc(1) - run.enc(2)))
+    late = run.t > run.t[-1] - last_s
+    sat = np.mean(np.abs(run.control_v) >= effort_limit_v - 1e-9)
+    abort = f"aborted at {run.abort.time_s:.3f} s ({run.abort.limit})" if run.aborted else "ran"
+    return (f"{amplitude:6.0f} counts: {abort}, saturated {100 * sat:4.1f} % of the time, "
+            f"largest twist {twist:5.0f} counts, last {last_s:g} s peak-to-peak "
+            f"{np.ptp(run.enc(encoder)[late]):6.0f}")
+
+
+@dataclass(frozen=True)
+class OnsetSearch:
+    """Result of `oscillation_onset`: the first step that did not settle, and all runs tried.
+
+    Attributes
+    ----------
+    amplitude : float or None
+        The first step height (counts) whose run aborted or kept oscillating; None if every
+        step settled.
+    runs : tuple of (float, Run)
+        ``(amplitude, run)`` of every step tried, in order (the last one is the onset).
+    """
+
+    amplitude: float | None
+    runs: tuple[tuple[float, Run], ...]
+
+    @property
+    def run(self) -> Run:
+        """The run of the last step tried (the onset, when there is one)."""
+        return self.runs[-1][1]
+
+
+def oscillation_onset(rig: Rig, controller: Controller, amplitudes: Iterable[float], *,
+                      dwell_s: float = 3.0, encoder: int = 2, last_s: float = 0.5,
+                      min_pp: float = 100.0) -> OnsetSearch:
+    """§6.8i procedure: raise the step until the loop no longer settles (a limit cycle).
+
+    Each step of `amplitudes` (counts, increasing) is run for `dwell_s` seconds; the search
+    stops at the first run that aborts (a safety limit) or whose encoder `encoder` still moves
+    more than `min_pp` counts peak-to-peak over its last `last_s` seconds.
+
+    Parameters
+    ----------
+    rig : Rig
+        The apparatus (e.g. with its deflection limit off, to watch the cycle grow).
+    controller : Controller
+        The control law.
+    amplitudes : iterable of float
+        Step heights (counts), tried in order.
+    dwell_s : float
+        Length of each run (s).
+    encoder : int
+        Encoder watched for the oscillation.
+    last_s : float
+        Final window (s); it must be shorter than `dwell_s`.
+    min_pp : float
+        Peak-to-peak (counts) above which the final window counts as oscillating.
+
+    Returns
+    -------
+    OnsetSearch
+        The onset amplitude (None if none) and the runs tried.
+
+    Raises
+    ------
+    ValueError
+        If `amplitudes` is empty, or `last_s` is not in (0, `dwell_s`).
+    """
+    amps = [float(a) for a in amplitudes]
+    if not amps:
+        raise ValueError("amplitudes must not be empty")
+    if not 0 < last_s < dwell_s:
+        raise ValueError(f"last_s={last_s!r} must be in (0, dwell_s={dwell_s!r})")
+    runs = []
+    for a in amps:
+        run = rig.run(controller, step(a, dwell_s=dwell_s), duration_s=dwell_s)
+        runs.append((a, run))
+        if run.aborted or np.ptp(run.enc(encoder)[run.t > run.t[-1] - last_s]) > min_pp:
+            return OnsetSearch(a, tuple(runs))
+    return OnsetSearch(None, tuple(runs))
