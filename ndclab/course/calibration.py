@@ -81,7 +81,9 @@ def _at_torque_limit_ms(imp: Imperfections) -> float:
     """Time the drive delivers its largest available torque (current or back-EMF limit)."""
     r, run, up = _step16000(imp)
     speed = np.gradient(run.enc(1), run.t)[up]
-    demand = np.abs(run.control_v[up]) / (ecp205.KS * ecp205.KC) * r.params.khw / ecp205.KE
+    linear = Rig(config=1, imperfections=dataclasses.replace(
+        imp, drive_torque_limit_nm=None, drive_no_load_speed_rad_s=None))
+    demand = np.abs(linear.drive_torque_nm(run.control_v[up]))  # the torque asked for
     if imp.drive_torque_limit_nm is None:
         return 1e3 * np.sum(demand >= 10.0 * ecp205.KAKTKP - 1e-9) * r.Ts
     applied = np.abs(r.drive_torque_nm(run.control_v[up], speed))
