@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from ndclab.nonlinear import stabplots  # noqa: E402
 from ndclab.nonlinear.absstab import (  # noqa: E402
+    GridResolutionWarning,
     circle_criterion,
     circle_criterion_mimo,
     finite_domain,
@@ -476,3 +477,26 @@ def test_siso_circle_agrees_with_its_multivariable_cross_check_on_a_slow_rhp_pol
     r = circle_criterion(G, 1e-7, 2e-7)
     assert r.n_unstable == 1 and r.mimo.n_unstable == 1
     assert r.passed == r.mimo.passed
+
+
+def test_frd_grid_that_misses_a_resonance_warns():
+    # Oracle: G = 1/(s^2 + 2 zeta s + 1), zeta = 0.001, in the sector [0, K]: Z = 1 + K G and
+    # min Re G(jw) = -1/(4 zeta (1 - zeta)) near w = 1 + zeta, so K = 1.05 x 4 zeta (1 - zeta)
+    # gives min 2 Re Z = 2 (1 - 1.05) = -0.1 (the state-space path finds it). A 3000-point
+    # grid over four decades (0.31 % spacing) straddles the 0.2 %-wide resonance: its data jump
+    # by more than their size between two points, and the FRD result must say so.
+    import warnings
+
+    zeta = 0.001
+    G = ct.tf([1], [1, 2 * zeta, 1])
+    K = 1.05 * 4 * zeta * (1 - zeta)
+    exact = circle_criterion_mimo(G, [[0.0]], [[K]])
+    assert not exact.passed and exact.min_eig_value == pytest.approx(-0.1, abs=0.005)
+    coarse = ct.frd(G, np.logspace(-2, 2, 3000))
+    with pytest.warns(GridResolutionWarning, match="does not resolve"):
+        circle_criterion_mimo(coarse, [[0.0]], [[K]], n_unstable=0)
+    w_fine = np.sort(np.concatenate([np.logspace(-2, 2, 3000), np.linspace(0.99, 1.01, 4001)]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", GridResolutionWarning)
+        fine = circle_criterion_mimo(ct.frd(G, w_fine), [[0.0]], [[K]], n_unstable=0)
+    assert not fine.passed and fine.min_eig_value == pytest.approx(-0.1, abs=0.005)

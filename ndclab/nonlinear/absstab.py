@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -22,6 +23,11 @@ from ndclab.nonlinear.charloci import (
     minimal_realization,
     track_loci,
 )
+from ndclab.nonlinear.domains import (  # noqa: F401 - part of this module's API
+    FiniteDomainResult,
+    finite_domain,
+    sector_from_saturation,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -29,6 +35,7 @@ if TYPE_CHECKING:
 __all__ = [
     "CircleCriterionResult",
     "FiniteDomainResult",
+    "GridResolutionWarning",
     "SisoCircleResult",
     "circle_criterion",
     "circle_criterion_mimo",
@@ -37,6 +44,21 @@ __all__ = [
 ]
 
 _LTI = (ct.StateSpace, ct.TransferFunction, ct.FrequencyResponseData)
+
+#: largest change of frequency-response data between neighbouring frequencies, relative to
+#: its size there, that the data are taken to resolve (a smooth 3000-point grid over four
+#: decades changes by ~1 %; a resonance narrower than the grid spacing jumps by ~100 %)
+FRD_MAX_STEP = 0.25
+
+
+class GridResolutionWarning(UserWarning):
+    """Frequency-response data too coarse to resolve the response: a result may be optimistic.
+
+    Raised by `circle_criterion_mimo` on `FrequencyResponseData` whose values change by more
+    than `FRD_MAX_STEP` of their size between neighbouring frequencies: a lightly damped
+    resonance can fall between the points, and with it the frequency at which the criterion
+    fails.
+    """
 
 
 # ----------------------------------------------------------------------------- MIMO circle
@@ -217,6 +239,23 @@ def _mimo_statespace(S, Kmin, Kmax, n_unstable, omega):
     return n_rhp, nyq, cl, w, lam, w_min, lam_min, z_inf
 
 
+def _check_resolution(w: np.ndarray, Gw: np.ndarray) -> None:
+    """Warn when the data jump between neighbouring frequencies (`FRD_MAX_STEP`)."""
+    if w.size < 2:
+        return
+    size = np.linalg.norm(Gw, axis=(1, 2))
+    step = np.linalg.norm(np.diff(Gw, axis=0), axis=(1, 2)) / np.maximum(
+        np.maximum(size[:-1], size[1:]), np.finfo(float).tiny)
+    k = int(np.argmax(step))
+    if step[k] > FRD_MAX_STEP:
+        warnings.warn(
+            f"G's frequency-response data change by {100 * step[k]:.0f} % of their size "
+            f"between w = {w[k]:.6g} and {w[k + 1]:.6g} rad/s: the grid does not resolve the "
+            "response there (a lightly damped resonance?), so the circle criterion may pass "
+            "where it fails; give the data on a finer grid there", GridResolutionWarning,
+            stacklevel=4)
+
+
 def _mimo_frd(G, Kmin, Kmax, n_unstable):
     """Circle-criterion conditions 2 and 3 for frequency-response data (G strictly proper)."""
     if n_unstable is None:
@@ -232,6 +271,7 @@ def _mimo_frd(G, Kmin, Kmax, n_unstable):
         n_loci = count_encirclements(np.vstack([loci, np.conj(loci[:, ::-1])]), -1.0)
         d = np.linalg.det(np.eye(m) + Kmin @ Gw)
         n_det = count_encirclements(np.vstack([d, np.conj(d[::-1])]), 0.0)
+    _check_resolution(w, Gw)
     X = np.eye(m) + Kmax @ Gw
     Y = np.eye(m) + Kmin @ Gw
     Zw = np.swapaxes(np.linalg.solve(np.swapaxes(Y, -1, -2), np.swapaxes(X, -1, -2)), -1, -2)
@@ -479,110 +519,3 @@ def circle_criterion(G: ct.StateSpace | ct.TransferFunction, k1: float, k2: floa
     return SisoCircleResult(passed=bool(ok), k1=k1, k2=k2, case=case, center=sign * center,
                             radius=radius, s=s, nyquist=sign * g, n_unstable=P,
                             n_encirclements=n_enc, margin=margin, mimo=mimo)
-
-
-# ----------------------------------------------------------------------------- finite domain
-@dataclass(frozen=True)
-class FiniteDomainResult:
-    """Input domain on which saturating NDC paths stay inside their lower sector bounds.
-
-    Attributes
-    ----------
-    limits : ndarray
-        Saturation limits of the paths.
-    lower_bounds : ndarray
-        Lower sector bounds (the corresponding diagonal entries of Kmin).
-    domains : ndarray
-        limits / lower_bounds: |u| up to which each saturation stays in [k_lower, 1].
-    domain : float
-        The smallest of `domains`: the absolutely stable domain of the loop.
-    ratios : ndarray
-        domains / actuator_range.
-    ratio : float
-        domain / actuator_range.
-    actuator_range : float
-        Actuator limit (0.2 V in the paper).
-    """
-
-    limits: np.ndarray
-    lower_bounds: np.ndarray
-    domains: np.ndarray
-    domain: float
-    ratios: np.ndarray
-    ratio: float
-    actuator_range: float
-
-
-def finite_domain(saturation_limits: ArrayLike, sector_lower_bounds: ArrayLike, *,
-                  actuator_range: float = 0.2) -> FiniteDomainResult:
-    """Domain |u| <= L/k on which a unit-slope saturation of limit L lies in the sector [k, 1].
-
-    sat(u)/u = L/|u| >= k exactly when |u| <= L/k. O'Brien & O'Brien 2019: sector 1 has
-    Kmin(2,2) = 0.9 for B11 (limit 0.0055), so 0.0055/0.9 = 0.0061, about 3 % of the
-    +-0.2 V actuator range (§6.6.1); sector 3 has Kmin(5,5) = 0.84 for B14 (limit 0.003),
-    so 0.003/0.84 = 0.00357, about 2 % (exactly 1.8 %, §6.7.1).
-
-    Parameters
-    ----------
-    saturation_limits : array_like
-        Positive limits L of the unit-slope saturations, 1-D, shape (n_paths,).
-    sector_lower_bounds : array_like
-        Lower sector bounds k in (0, 1] of the same paths, shape (n_paths,).
-    actuator_range : float
-        Actuator limit used to express the domains as ratios (0.2 V in the paper).
-
-    Returns
-    -------
-    FiniteDomainResult
-        Per-path domains L/k, the smallest one and their ratios to `actuator_range`.
-
-    Examples
-    --------
-    >>> r = finite_domain([0.0055], [0.9])
-    >>> round(r.domain, 4), round(100 * r.ratio, 1)
-    (0.0061, 3.1)
-    """
-    L = np.atleast_1d(np.asarray(saturation_limits, dtype=float))
-    k = np.atleast_1d(np.asarray(sector_lower_bounds, dtype=float))
-    if L.shape != k.shape or L.ndim != 1:
-        raise ValueError(f"saturation_limits (shape {L.shape}) and sector_lower_bounds "
-                         f"(shape {k.shape}) must be 1-D of equal length")
-    if np.any(~np.isfinite(L)) or np.any(L <= 0):
-        raise ValueError(f"saturation_limits={L.tolist()} must be positive")
-    if np.any(~(k > 0)) or np.any(k > 1):
-        raise ValueError(f"sector_lower_bounds={k.tolist()} must lie in (0, 1]")
-    if not actuator_range > 0:
-        raise ValueError(f"{actuator_range=} must be positive")
-    d = L / k
-    return FiniteDomainResult(limits=L, lower_bounds=k, domains=d, domain=float(d.min()),
-                              ratios=d / actuator_range, ratio=float(d.min() / actuator_range),
-                              actuator_range=float(actuator_range))
-
-
-def sector_from_saturation(limit: float, domain: float) -> float:
-    """Lower sector bound of a unit-slope saturation over |u| <= domain: min(1, limit/domain).
-
-    Paper §6.6.2: B11 (limit 0.0055) over the actuator range +-0.2 lies in [0.0275, 1].
-
-    Parameters
-    ----------
-    limit : float
-        Saturation limit, positive.
-    domain : float
-        Half-width of the input range |u| <= domain, positive.
-
-    Returns
-    -------
-    float
-        The lower sector bound min(1, limit/domain) (the upper bound is 1).
-
-    Examples
-    --------
-    >>> round(sector_from_saturation(0.0055, 0.2), 4)
-    0.0275
-    """
-    if not (np.isfinite(limit) and limit > 0):
-        raise ValueError(f"{limit=} must be positive")
-    if not (np.isfinite(domain) and domain > 0):
-        raise ValueError(f"{domain=} must be positive")
-    return float(min(1.0, limit / domain))
