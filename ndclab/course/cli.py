@@ -51,11 +51,15 @@ def _cmd_edition(args: argparse.Namespace) -> int:
 
 def _cmd_handouts(args: argparse.Namespace) -> int:
     from ndclab.course.edition import write_edition
+    from ndclab.course.workspace import MARKER
 
     for student, unit in _roster_units(args.roster).items():
-        n = len(write_edition(args.src, Path(args.out) / student, "student", unit=unit,
-                              force=args.force))
-        print(f"{student}: unit {unit}, {n} notebooks in {Path(args.out) / student}")
+        folder = Path(args.out) / student
+        n = len(write_edition(args.src, folder, "student", unit=unit, force=args.force))
+        # a work folder, as `make lab` writes: Lab 01 saves the unit's model there and
+        # Labs 02-10 design from it
+        (folder / MARKER).write_text(repr(unit) + "\n")
+        print(f"{student}: unit {unit}, {n} notebooks in {folder}")
     return 0
 
 
@@ -95,7 +99,20 @@ def _cmd_grade(args: argparse.Namespace) -> int:
 
     roster = _roster_units(args.roster)
     key = answer_key(args.labs)
-    hide = [Path(args.labs).resolve(), Path(args.roster).resolve().parent]
+    roster_dir = Path(args.roster).resolve().parent
+    # the roster's folder (student ids -> units, the key to the units) is hidden from the
+    # students' code: it must not hold what the kernels need
+    needed = {"the Python environment": Path(sys.prefix).resolve(),
+              "the ndclab package": Path(__file__).resolve().parents[1],
+              "the submissions": Path(args.submissions).resolve()}
+    for what, path in needed.items():
+        if path == roster_dir or roster_dir in path.parents:
+            print(f"python -m ndclab grade: --roster {args.roster} is in {roster_dir}, which "
+                  f"holds {what} ({path}); the grader hides the roster's folder from the "
+                  "students' code, so keep the roster in a folder of its own (e.g. "
+                  "~/grading/roster.csv)", file=sys.stderr)
+            return 2
+    hide = [Path(args.labs).resolve(), roster_dir]
     rows = grade_submissions(args.submissions, roster, key, timeout_s=args.timeout,
                              mem_mb=args.mem_mb, cpu_s=args.cpu_s,
                              hide=[h for h in hide if h != Path(args.submissions).resolve()])

@@ -51,7 +51,8 @@ class GradeRow:
     exercise : str
         Exercise id (``"2.1"``), or ``"-"`` for a row about the whole notebook.
     verdict : str
-        ``"pass"``, ``"fail"``, ``"missing"`` (never assigned or not run) or ``"error"``.
+        ``"pass"``, ``"fail"``, ``"missing"`` (never assigned or not run), ``"error"``, or
+        ``"note"`` (a remark on how the notebooks were run, e.g. no Lab 01 submitted).
     feedback : str
         What the check said, or what went wrong.
     """
@@ -390,6 +391,11 @@ def grade_submissions(submissions: str | Path, roster: dict[str, int | None],
                       key: dict[str, list[Exercise]], **kw: Any) -> list[GradeRow]:
     """Grade every ``<submissions>/<student>/NN_*.ipynb`` of the students in `roster`.
 
+    A student's notebooks run in lab order in one work folder, so Labs 02-10 design from the
+    model that the student's Lab 01 identified and saved, as on their own machine. Without a
+    Lab 01 submission the folder gets Lab 01's reference identification of the unit (a
+    ``"note"`` row says so).
+
     Parameters
     ----------
     submissions : str or pathlib.Path
@@ -406,23 +412,46 @@ def grade_submissions(submissions: str | Path, roster: dict[str, int | None],
     list of GradeRow
         All rows, student by student; a student without a folder gets one ``"-"`` row.
     """
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover - tqdm is a dependency of the course tools
-        def tqdm(x, **_):
-            return x
+    from tqdm.auto import tqdm
     rows = []
     base = Path(submissions)
-    jobs = []
+    jobs: dict[str, list[Path]] = {}
     for student, unit in roster.items():
         folder = base / student
         nbs = sorted(folder.glob("*.ipynb")) if folder.is_dir() else []
         if not nbs:
             rows.append(GradeRow(student, unit, "-", "-", "missing", "no submission found"))
-        jobs += [(student, unit, p) for p in nbs]
-    for student, unit, p in tqdm(jobs, desc="grading", unit="notebook"):
-        rows += grade_notebook(p, student, unit, key, **kw)
+        else:
+            jobs[student] = nbs
+    with tqdm(total=sum(map(len, jobs.values())), desc="grading", unit="notebook") as bar:
+        for student, nbs in jobs.items():
+            unit = roster[student]
+            # one work folder per student, the labs in order: Labs 02-10 design from the model
+            # the student's Lab 01 saved there, as they did on their own machine
+            with tempfile.TemporaryDirectory(prefix="ndclab-grade-work-") as work:
+                if not any(_LAB_FILE.match(p.name) and p.name.startswith("01_") for p in nbs) \
+                        and any(p.name[:2] in _DESIGNS_FROM_LAB01 for p in nbs):
+                    rows.append(_seed_identified(Path(work), student, unit))
+                for p in nbs:
+                    rows += grade_notebook(p, student, unit, key, workdir=Path(work), **kw)
+                    bar.update()
     return rows
+
+
+#: the labs that design from the model Lab 01 saved (``ndl.course.design_plant``)
+_DESIGNS_FROM_LAB01 = {f"{n:02d}" for n in range(2, 11)}
+
+
+def _seed_identified(work: Path, student: str, unit: int | None) -> GradeRow:
+    """Save Lab 01's reference identification of `unit` in `work` (no Lab 01 submitted)."""
+    from ndclab.course.workspace import MARKER, save_identified
+    from ndclab.linear.unitid import identify_unit
+
+    (work / MARKER).touch()
+    save_identified(identify_unit(unit).plants, unit=unit, folder=work)
+    return GradeRow(student, unit, "01", "-", "note",
+                    f"no Lab 01 submitted: Labs 02-10 designed from the reference "
+                    f"identification of unit {unit}")
 
 
 def write_grades(rows: list[GradeRow], out: str | Path,
