@@ -41,6 +41,7 @@ launch_buttons:
 sphinx:
   local_extensions:
     docstring_bars: _ext
+    lab_equations: _ext   # (2.3) in Lab 02; other pages restart at (1)
   extra_extensions:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
@@ -49,6 +50,7 @@ sphinx:
     - sphinx-mathjax-offline   # the package installs under this hyphenated name
   config:
     nb_ipywidgets_js: {}
+    math_numfig: false     # per-page equation numbers (numfig's run across the book); see _ext/lab_equations.py
     html_show_copyright: true
     html_context:
       default_mode: auto   # pydata theme logs a console error without it

@@ -37,7 +37,33 @@ def test_instructor_edition_wraps_solutions_in_dropdowns():
     out = instructor_edition(_nb())
     assert out.cells[1].source.startswith("::::{admonition} Solution\n:class: dropdown")
     assert SECRET in out.cells[1].source
-    assert "hide-input" in out.cells[2].metadata["tags"]
+    # hide-cell: input and every output in one dropdown (hide-input left the outputs outside)
+    assert out.cells[2].metadata["tags"] == ["solution", "hide-cell"]
+    assert out.cells[2].metadata["mystnb"]["code_prompt_show"] == "Solution: code and output"
+    assert "hide-cell" not in out.cells[3].metadata.get("tags", [])
+
+
+EXERCISE = ("# Exercise 99.1: with `J` and Eq. (99.2), give kp_1hz *per count* [N m/rad]\n"
+            "# for |T| < 1.\n### BEGIN SOLUTION\nkp_1hz = 0.0245\nprint(kp_1hz)\n"
+            "### END SOLUTION\nndl.check.exercise(\"99.1\", kp_1hz=kp_1hz, unit=UNIT)")
+
+
+def test_instructor_edition_puts_exercise_code_in_a_dropdown_below_its_prompt():
+    nb = nbformat.v4.new_notebook()
+    ex = nbformat.v4.new_code_cell(EXERCISE)
+    ex.metadata["tags"] = ["exercise"]
+    ex.outputs = [nbformat.v4.new_output("stream", name="stdout", text="0.0245\n")]
+    nb.cells.append(ex)
+    out = instructor_edition(nb)
+    prompt, code = out.cells
+    assert prompt.cell_type == "markdown" and prompt.metadata["tags"] == ["exercise-prompt"]
+    assert prompt.source == ("**Exercise 99.1.** With `J` and Eq. (99.2), give kp\\_1hz "
+                             "\\*per count\\* \\[N m/rad\\] for \\|T\\| \\< 1.")
+    assert code.source == EXERCISE and code.outputs == ex.outputs  # runs and shows the same
+    assert code.metadata["tags"] == ["exercise", "hide-cell"]
+    assert code.metadata["mystnb"]["code_prompt_show"] == ("Exercise 99.1: worked solution "
+                                                           "and check")
+    assert "mystnb" not in ex.metadata  # the argument is not modified
 
 
 def test_write_edition_rejects_unknown_edition(tmp_path):

@@ -22,6 +22,7 @@ from ndclab.course.myst import equation_numbers, to_jupyter_markdown
 
 __all__ = [
     "DROPPED_TAGS",
+    "EXERCISE_PROMPT_TAG",
     "SOLUTION_TAG",
     "EditionError",
     "instructor_edition",
@@ -33,6 +34,8 @@ __all__ = [
 ]
 
 SOLUTION_TAG = "solution"
+#: Tag of the visible prompt the instructor edition writes above each exercise's dropdown.
+EXERCISE_PROMPT_TAG = "exercise-prompt"
 #: Cells the student edition leaves out: hidden asserts and the reproduction bookkeeping.
 DROPPED_TAGS = frozenset({"remove-cell", "repro"})
 _CHECK_MARK = "# check:"
@@ -68,12 +71,43 @@ def _edition_of(nb) -> str | None:
     return nb.metadata.get("ndclab", {}).get("edition")
 
 
+def _escape_markdown(text: str) -> str:
+    """Backslash-escape Markdown/MyST punctuation outside inline code spans."""
+    parts = re.split(r"(`[^`]*`)", text)
+    return "".join(p if p.startswith("`") else re.sub(r"([\\*_\[\]<>|#$~{}&!])", r"\\\1", p)
+                   for p in parts)
+
+
+def _exercise_prompt(cell) -> NotebookNode:
+    """Return an exercise's prompt as a visible markdown cell (its code goes in a dropdown)."""
+    ex = parse_exercise(cell.source)
+    lines = [re.sub(r"^\s*#\s?", "", ln) for ln in ex.prompt.splitlines()]
+    first = re.sub(r"^Exercise\s+\d+\.\d+\s*[:.]?\s*", "", lines[0]) if lines else ""
+    text = " ".join(ln.strip() for ln in [first, *lines[1:]] if ln.strip())
+    text = text[:1].upper() + text[1:]
+    md = nbformat.v4.new_markdown_cell(f"**Exercise {ex.id}.** {_escape_markdown(text)}")
+    md.metadata["tags"] = [EXERCISE_PROMPT_TAG]
+    return md
+
+
+def _hide_cell(cell, show: str) -> None:
+    """Tag a code cell so that MyST-NB puts its input and all its outputs in one dropdown."""
+    cell.metadata["tags"] = [t for t in _tags(cell) if t not in ("hide-input", "hide-output")] \
+        + ["hide-cell"]
+    cell.metadata["mystnb"] = {**cell.metadata.get("mystnb", {}), "code_prompt_show": show,
+                               "code_prompt_hide": "Hide the solution"}
+
+
 def instructor_edition(nb: NotebookNode) -> NotebookNode:
     """Return a copy of ``nb`` with each solution shown in a closed dropdown.
 
-    Markdown solutions are wrapped in a ``dropdown`` admonition; code solutions keep their
-    output and get a ``hide-input`` toggle. The argument is not modified, and a notebook
-    that is already an instructor edition is returned unchanged (no double wrapping).
+    Markdown solutions are wrapped in a ``dropdown`` admonition. Code solutions, and exercise
+    cells (whose code between ``### BEGIN SOLUTION`` and ``### END SOLUTION`` is the worked
+    answer and whose outputs are its numbers), get the MyST-NB tag ``hide-cell``: their input
+    **and every output** (printed text, figures, the check's verdict) sit in one closed
+    dropdown. An exercise's prompt stays visible, as a markdown cell tagged
+    ``exercise-prompt`` just before the dropdown. The argument is not modified, and a
+    notebook that is already an instructor edition is returned unchanged (no double wrapping).
 
     Parameters
     ----------
@@ -92,23 +126,34 @@ def instructor_edition(nb: NotebookNode) -> NotebookNode:
     >>> cell = nbformat.v4.new_markdown_cell("The answer is 42.")
     >>> cell.metadata["tags"] = ["solution"]
     >>> nb.cells.append(cell)
-    >>> print(instructor_edition(nb).cells[0].source.splitlines()[0])
+    >>> code = nbformat.v4.new_code_cell("print(6 * 7)")
+    >>> code.metadata["tags"] = ["solution"]
+    >>> nb.cells.append(code)
+    >>> out = instructor_edition(nb)
+    >>> print(out.cells[0].source.splitlines()[0])
     ::::{admonition} Solution
+    >>> out.cells[1].metadata["tags"]
+    ['solution', 'hide-cell']
     """
     out = copy.deepcopy(nb)
     if _edition_of(out) == "instructor":
         return out
     if _edition_of(out) == "student":
         raise EditionError("this notebook is a student edition; make editions from labs/")
+    cells = []
     for cell in out.cells:
-        if not is_solution(cell):
-            continue
-        if cell.cell_type == "markdown":
+        if is_solution(cell) and cell.cell_type == "markdown":
             cell.source = (
                 "::::{admonition} Solution\n:class: dropdown\n\n" + cell.source + "\n::::"
             )
-        elif cell.cell_type == "code":
-            cell.metadata["tags"] = _tags(cell) + ["hide-input"]
+        elif is_solution(cell) and cell.cell_type == "code":
+            _hide_cell(cell, "Solution: code and output")
+        elif is_exercise(cell):
+            cells.append(_exercise_prompt(cell))
+            _hide_cell(cell, f"Exercise {parse_exercise(cell.source).id}: worked solution "
+                             "and check")
+        cells.append(cell)
+    out.cells = cells
     out.metadata.setdefault("ndclab", {})["edition"] = "instructor"
     return out
 

@@ -7,7 +7,7 @@ from numpy.typing import ArrayLike
 
 __all__ = ["COUNTS_PER_REV", "counts_to_rad", "rad_to_counts", "counts_to_deg", "deg_to_counts"]
 
-#: Encoder resolution (ECP manual ch. 6i: "1 revolution = 2 pi radians = 360 degrees
+#: Encoder resolution, from ECP manual ch. 6i ("1 revolution = 2 pi radians = 360 degrees
 #: = 16,000 encoder counts").
 COUNTS_PER_REV = 16000
 

@@ -71,7 +71,8 @@ def browser():
 
 @pytest.fixture(scope="session")
 def visit(browser, base_url):
-    """``visit(page)`` loads a page once per session and returns its PageReport."""
+    """``visit(page)`` loads a page once per session and returns its PageReport (for a lab
+    page also its ``hidden`` snapshot and, instructor edition, its opened ``dropdowns``)."""
     cache = {}
 
     def _visit(page: str):
@@ -80,6 +81,8 @@ def visit(browser, base_url):
             session = browser.open(url)
             try:
                 cache[page] = browser.report(session, url)
+                if page.startswith("labs/"):
+                    cache[page].hidden = browser.hidden_snapshot(session)  # before any click
                 if page.startswith("labs/") and os.environ.get("NDCLAB_EDITION") != "student":
                     cache[page].dropdowns = browser.open_dropdowns(session)
             finally:

@@ -97,6 +97,9 @@ class PageReport:
         ``{"src", "naturalWidth", "complete"}`` for every ``<img>``.
     dropdowns : list of dict
         Filled by ``Chromium.open_dropdowns`` when asked: ``{"before", "after", "text"}``.
+    hidden : dict
+        Filled by ``Chromium.hidden_snapshot`` when asked (before any click): what the page
+        shows and what its closed dropdowns hold.
     """
 
     url: str
@@ -108,6 +111,7 @@ class PageReport:
     math_errors: int = 0
     images: list[dict] = field(default_factory=list)
     dropdowns: list[dict] = field(default_factory=list)
+    hidden: dict = field(default_factory=dict)
 
 
 _SETTLE_JS = """
@@ -158,6 +162,27 @@ _DROPDOWN_STATES = """
   return window.__ndcDropdowns.map(d => ({
       visible: d.content.length > 0 && d.content.every(shown),
       text: d.content.map(c => c.innerText).join('\\n')}));
+})()
+"""
+
+
+_HIDDEN_SNAPSHOT = r"""
+(() => {
+  const main = document.querySelector('main article') || document.querySelector('main')
+      || document.body;
+  const norm = s => s.replace(/\s+/g, ' ').trim();
+  const file = src => decodeURIComponent(src.split('?')[0].split('#')[0].split('/').pop());
+  const shown = el => el.checkVisibility({opacityProperty: true, visibilityProperty: true});
+  const closed = [...main.querySelectorAll('details:not([open])')].map(d => ({
+      text: norm(d.textContent), images: [...d.querySelectorAll('img')].map(i => file(i.src))}));
+  const walker = document.createTreeWalker(main, NodeFilter.SHOW_TEXT);
+  const visible = [];
+  for (let n = walker.nextNode(); n; n = walker.nextNode()) {
+    if (n.parentElement && shown(n.parentElement)) visible.push(n.nodeValue);
+  }
+  return {closed, visible_text: norm(visible.join('')), all_text: norm(main.textContent),
+          visible_images: [...main.querySelectorAll('img')].filter(shown).map(i => file(i.src)),
+          all_images: [...main.querySelectorAll('img')].map(i => file(i.src))};
 })()
 """
 
@@ -263,11 +288,19 @@ class Chromium:
         return res["result"].get("value")
 
     # -- pages ----------------------------------------------------------------------------
-    def open(self, url: str) -> str:
-        """Open ``url`` in a new tab, wait for its load event and return the session id."""
+    def open(self, url: str, width: int | None = None) -> str:
+        """Open ``url`` in a new tab, wait for its load event and return the session id.
+
+        ``width`` (CSS px) emulates a viewport of that width, 900 px high, as a phone's
+        (``mobile``) below 600 px; None keeps the window's 1280x900.
+        """
         target = self.call("Target.createTarget", {"url": "about:blank"})["targetId"]
         session = self.call("Target.attachToTarget", {"targetId": target, "flatten": True})[
             "sessionId"]
+        if width is not None:
+            self.call("Emulation.setDeviceMetricsOverride", {
+                "width": width, "height": 900, "deviceScaleFactor": 1,
+                "mobile": width < 600}, session)
         for domain in ("Page", "Runtime", "Log", "Network"):
             self.call(f"{domain}.enable", session=session)
         self.call("Page.navigate", {"url": url}, session)
@@ -327,6 +360,17 @@ class Chromium:
         for kind in ("mousePressed", "mouseReleased"):
             self.call("Input.dispatchMouseEvent", {"type": kind, "x": box["x"], "y": box["y"],
                                                    "button": "left", "clickCount": 1}, session)
+
+    def hidden_snapshot(self, session: str) -> dict:
+        """What the page in ``session`` shows and hides, before anything is clicked.
+
+        Returns ``{"closed", "visible_text", "all_text", "visible_images", "all_images"}``:
+        one ``{"text", "images"}`` per closed ``<details>`` in the main content (its text,
+        whitespace collapsed, and the file names of its images); the text of the main
+        content that is rendered visibly (text nodes whose element ``checkVisibility()``),
+        all of its text, and the file names of its visible and of all its images.
+        """
+        return self.evaluate(session, _HIDDEN_SNAPSHOT)
 
     def open_dropdowns(self, session: str, wait: float = 5.0) -> list[dict]:
         """Click the title of every closed dropdown in the page's main content.
