@@ -1,4 +1,14 @@
-"""Shared pytest configuration: a non-interactive matplotlib backend, the NDC test loop."""
+"""Shared pytest configuration: a non-interactive matplotlib backend, the NDC test loop.
+
+Also two speed-ups that change no check: the tests that execute notebooks in kernels are
+collected first, so that the two xdist workers share them and the fast tests fill in at the
+end (``make unit`` runs ``--dist loadgroup``; the grader's module fixture is one group), and
+the sandboxed kernels share one writable numba cache (:func:`sandbox_numba_cache`).
+"""
+
+import os
+import shutil
+import tempfile
 
 import control as ct
 import matplotlib
@@ -6,8 +16,75 @@ import numpy as np
 import pytest
 
 matplotlib.use("Agg")
+# the kernels that tests start show no progress bars (automated runs: NDCLAB_PROGRESS=0)
+os.environ.setdefault("NDCLAB_PROGRESS", "0")
 
 LIMS4 = [0.014, 0.012, 0.005, 0.003]  # O'Brien & O'Brien 2019 §6.7
+
+# The tests that execute notebooks in Jupyter kernels (15-70 s each; the rest of the suite
+# takes about 30 s in all), longest first: run first, they are shared out between the xdist
+# workers, and the short tests fill in at the end instead of one worker finishing alone.
+KERNEL_TESTS = (
+    "tests/test_grading.py",  # one module fixture grades six submissions (~70 s)
+    "tests/test_grading_chain.py",
+    "tests/test_exercises.py::test_labs_01_02_carry_the_identified_model_for_two_units",
+    "tests/test_lab_writes_nothing.py",
+    "tests/test_exercises.py::test_injected_answers_pass_and_wrong_answers_fail",
+)
+_NUMBA_CACHE_ENV = "NDCLAB_TESTS_SANDBOX_NUMBA_CACHE"
+
+
+def _kernel_rank(item) -> int:
+    for rank, prefix in enumerate(KERNEL_TESTS):
+        if item.nodeid.startswith(prefix):
+            return rank
+    return len(KERNEL_TESTS)
+
+
+def pytest_collection_modifyitems(items):
+    """Move the notebook-executing tests to the front (a stable sort: same order otherwise)."""
+    items.sort(key=_kernel_rank)
+
+
+def pytest_configure(config):
+    """In the controlling process, make the numba cache folder the sandboxed kernels share."""
+    if hasattr(config, "workerinput") or _NUMBA_CACHE_ENV in os.environ:
+        return  # an xdist worker: it inherits the controller's folder through the environment
+    # The grading sandbox (as root) makes the whole file system read-only but for the kernel's
+    # working folder and /dev/shm, so numba cannot use the cache next to the kernel sources
+    # and compiles every kernel again in every notebook; a folder under /dev/shm stays
+    # writable for them. Elsewhere (no /dev/shm, or no isolation) any temporary folder works.
+    shm = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else None
+    path = tempfile.mkdtemp(prefix="ndclab-tests-numba-", dir=shm)
+    os.environ[_NUMBA_CACHE_ENV] = path
+    config._ndclab_numba_cache = path
+
+
+def pytest_unconfigure(config):
+    """Remove the shared numba cache folder (controlling process only)."""
+    path = getattr(config, "_ndclab_numba_cache", None)
+    if path:
+        shutil.rmtree(path, ignore_errors=True)
+        os.environ.pop(_NUMBA_CACHE_ENV, None)
+
+
+@pytest.fixture(scope="session")
+def numba_cache_dir():
+    """The run's numba cache folder for sandboxed kernels (made in :func:`pytest_configure`)."""
+    return os.environ[_NUMBA_CACHE_ENV]
+
+
+@pytest.fixture
+def sandbox_numba_cache(monkeypatch, numba_cache_dir):
+    """Point the kernels this test starts at the run's shared, writable numba cache.
+
+    Only where numba keeps compiled kernels changes: the same code runs and every check is
+    the same. Without it each sandboxed kernel compiles the simulation kernels it uses afresh
+    (Lab 02: 12.4 s of kernel CPU time, 6.5 s with a warm cache); with it the first
+    notebooks of the run compile them.
+    """
+    monkeypatch.setenv("NUMBA_CACHE_DIR", numba_cache_dir)
+    return numba_cache_dir
 
 
 @pytest.fixture(scope="session")

@@ -49,14 +49,15 @@ def test_bookkeeping_cells_are_tagged(path):
 
 
 @pytest.mark.parametrize("path", GRADED, ids=[p.stem for p in GRADED])
-def test_injected_answers_pass_and_wrong_answers_fail(path):
+def test_injected_answers_pass_and_wrong_answers_fail(path, sandbox_numba_cache):
     rows = selftest(path, None)
     bad = [r for r in rows if r[1] != "pass" or r[2] != "fail"]
     assert rows and not bad, f"{path.name}: {bad}"
 
 
 @pytest.mark.parametrize("unit", [7, 2026])
-def test_labs_01_02_carry_the_identified_model_for_two_units(unit, tmp_path):
+def test_labs_01_02_carry_the_identified_model_for_two_units(unit, tmp_path,
+                                                            sandbox_numba_cache):
     first, second = GRADED[0], GRADED[1]
     assert first.name.startswith("01_") and second.name.startswith("02_")
     rows = selftest(first, unit, workdir=tmp_path) + selftest(second, unit, workdir=tmp_path)

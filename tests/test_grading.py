@@ -18,6 +18,10 @@ from ndclab.course import grading
 from ndclab.course.edition import student_edition
 from ndclab.course.exercises import student_source
 
+# one xdist worker runs this module (`--dist loadgroup`): the module fixture `graded` (six
+# kernels, ~70 s) is then computed once, not once on each worker
+pytestmark = pytest.mark.xdist_group("test_grading.graded")
+
 SETUP = "import numpy as np\nimport ndclab as ndl\n\nUNIT = None"
 EX1 = """# Exercise 2.1: PD gains for 2 Hz, zeta = 1 on your unit.
 ### BEGIN SOLUTION
@@ -64,8 +68,13 @@ RIGHT = {"2.1": EX1.split("### BEGIN SOLUTION\n")[1].split("\n### END")[0],
 
 
 @pytest.fixture(scope="module")
-def graded(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("grading")
+def graded(tmp_path_factory, numba_cache_dir):
+    with pytest.MonkeyPatch.context() as mp:  # see conftest.sandbox_numba_cache
+        mp.setenv("NUMBA_CACHE_DIR", numba_cache_dir)
+        return _grade(tmp_path_factory.mktemp("grading"))
+
+
+def _grade(tmp: Path) -> dict:
     labs = _lab(tmp)
     subs = tmp / "submissions"
     outside = tmp / "outside.txt"
@@ -94,8 +103,20 @@ def graded(tmp_path_factory):
     return {"rows": rows, "out": out, "outside": outside, "tmp": tmp}
 
 
+def _graded(rows, student):
+    """The student's rows but the note on how their labs ran (no Lab 01 submitted: the
+    reference identification was seeded, see test_grading_chain)."""
+    return [r for r in rows if r.student == student and r.verdict != "note"]
+
+
 def _verdicts(rows, student):
-    return {r.exercise: r.verdict for r in rows if r.student == student}
+    return {r.exercise: r.verdict for r in _graded(rows, student)}
+
+
+def test_a_lab02_without_lab01_gets_one_note(graded):
+    for student in ("right", "wrong", "loops", "hungry", "prying", "broken"):
+        notes = [r for r in graded["rows"] if r.student == student and r.verdict == "note"]
+        assert [(r.lab, r.exercise) for r in notes] == [("01", "-")], student
 
 
 def test_right_and_wrong_answers(graded):
@@ -105,12 +126,12 @@ def test_right_and_wrong_answers(graded):
 
 def test_broken_absent_looping_and_hungry_submissions_get_rows(graded):
     rows = graded["rows"]
-    broken = [r for r in rows if r.student == "broken"]
+    broken = _graded(rows, "broken")
     assert len(broken) == 1 and broken[0].verdict == "error"
     assert "not a readable notebook" in broken[0].feedback
     assert _verdicts(rows, "absent") == {"-": "missing"}
     # a looping cell stops its notebook with a reason; a memory-hungry cell fails alone
-    loops = [r for r in rows if r.student == "loops"]
+    loops = _graded(rows, "loops")
     assert {r.verdict for r in loops} == {"missing"} and len(loops) == 2
     assert all("longer than 20 s" in r.feedback for r in loops)
     assert _verdicts(rows, "hungry") == {"2.1": "pass", "2.2": "pass"}

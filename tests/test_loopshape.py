@@ -135,6 +135,12 @@ def loop():
     return P, C, control.series(C, P)
 
 
+@pytest.fixture(scope="module")
+def report(loop):
+    """``loop_report`` of the §6.4 loop, computed once for the tests that read or plot it."""
+    return ls.loop_report(loop[2])
+
+
 def test_controller_structure(loop):
     _, C, _ = loop
     assert C.nstates == 7
@@ -146,9 +152,9 @@ def test_controller_structure(loop):
                                rtol=1e-6)
 
 
-def test_loop_targets_of_section_6_4(loop):
+def test_loop_targets_of_section_6_4(loop, report):
     _, _, T = loop
-    rep = ls.loop_report(T)
+    rep = report
     assert rep.min_feedback_db >= 38.0                     # "approximately 38 dB below 10 Hz"
     np.testing.assert_allclose(rep.crossover_hz, 40.0, rtol=0.05)  # "approximately 40 Hz"
     assert rep.worst_positive_feedback_db <= 6.0           # "never exceeds 6 dB"
@@ -190,13 +196,13 @@ def test_controller_errors(loop):
         paper.nyquist_stable_controller(control.ss(-np.eye(2), np.eye(2), np.eye(2), 0))
 
 
-def test_plot_nichols_uses_given_axes(loop):
+def test_plot_nichols_uses_given_axes(loop, report):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots()
     out = ls.plot_nichols(loop[2], ax=ax)
     assert out is ax and len(ax.lines) >= 3
-    out2 = ls.loop_report(loop[2]).plot_nichols(ax=ax)
+    out2 = report.plot_nichols(ax=ax)
     assert out2 is ax
     plt.close(fig)
     with pytest.raises(ValueError, match="m_db"):

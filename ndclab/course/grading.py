@@ -287,7 +287,12 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
 
     nb = set_unit_line(nb, unit)
     ids = {ex.id: ex for ex in exs}
-    cells = []
+    # the library the answer checks and their capture need is loaded before the student's
+    # code runs: a cell that exhausts the kernel's memory then cannot make a later import of
+    # it (numba's llvmlite, python-control) fail and take the other answers with it
+    setup = nbformat.v4.new_code_cell("import ndclab.course.check\nimport ndclab.course.grading")
+    setup.metadata["ndclab_capture"] = "setup"
+    cells = [setup]
     for cell in nb.cells:
         cells.append(cell)
         if is_exercise(cell):
