@@ -20,7 +20,8 @@ WORK     ?= work
 LAB_PORT ?= 8888
 LAB_ARGS ?=
 
-.PHONY: help book test lint unit nbval notebooks bench clean site-test lab lab-folder lab-smoke
+.PHONY: help book test lint unit nbval notebooks bench clean site-test handouts lab lab-folder \
+        lab-smoke
 
 help:
 	@echo "make book       build the course site into book/_build/html (EDITION=instructor|student)"
@@ -28,6 +29,9 @@ help:
 	@echo "make notebooks  re-execute every lab in place (refresh stored outputs)"
 	@echo "make bench      run the speed benchmarks in bench/"
 	@echo "make site-test  build both editions from stored outputs, test them in headless Chromium"
+	@echo "                (and the handouts: make handouts on the student site it built)"
+	@echo "make handouts   one PDF per lab of the student edition (A4 and Letter) and a lab-report"
+	@echo "                template NN_report.ipynb per lab, into handouts/ (headless Chromium)"
 	@echo "make lab        (student) write your lab notebooks into work/ and open JupyterLab;"
 	@echo "                UNIT=42 picks your unit (default: the manual's apparatus)"
 
@@ -101,8 +105,22 @@ site-test: $(VENV)/.stamp-test $(VENV)/.stamp-book | $(CHROMIUM)
 	    $(PY) tests/site/build_site.py --edition $$ed --out $(SITE_OUT) || exit 1; \
 	    NDCLAB_SITE=$(SITE_OUT)/$$ed/src/_build/html NDCLAB_EDITION=$$ed \
 	    NDCLAB_SITE_ARTIFACTS=test-artifacts/site/$$ed \
-	        $(PY) -m pytest -q -p no:cacheprovider tests/site || exit 1; \
+	        $(PY) -m pytest -q -p no:cacheprovider --ignore=tests/site/test_handouts.py \
+	            tests/site || exit 1; \
 	done
+	$(MAKE) --no-print-directory handouts HANDOUT_SITE=$(SITE_OUT)/student/src/_build/html
+	NDCLAB_HANDOUTS=$(HANDOUTS) $(PY) -m pytest -q -p no:cacheprovider tests/site/test_handouts.py
+
+# Handouts: the student edition's lab pages printed by headless Chromium (offline, from the
+# built files) to $(HANDOUTS)/NN_topic.pdf, one PDF per lab on 210 x 279.4 mm pages (A4's
+# width, Letter's height: prints on either at 100 %), and a lab-report template
+# $(HANDOUTS)/NN_report.ipynb per lab. The student site is built from the stored outputs into
+# book/_build/handouts first, unless HANDOUT_SITE names one already built.
+HANDOUTS     ?= handouts
+HANDOUT_SITE ?=
+
+handouts: $(VENV)/.stamp-book | $(CHROMIUM)
+	$(PY) -m ndclab.course.build.handouts --out $(HANDOUTS) $(if $(HANDOUT_SITE),--site $(HANDOUT_SITE))
 
 # The student's command: the student edition of every lab for UNIT in $(WORK)/ (notebooks
 # already there are never overwritten), then JupyterLab on that folder.

@@ -8,6 +8,8 @@ parts:
       - file: course/map
       - file: course/instructors
       - file: course/reproduction
+        sections:
+          - glob: course/reproduction/lab*
       - file: course/calibration
   - caption: Theory
     chapters:

@@ -1,7 +1,8 @@
 """Fixtures for the browser tests of the built site; collected only when ``NDCLAB_SITE`` is set.
 
 ``make site-test`` builds the site and sets ``NDCLAB_SITE`` to its HTML folder. ``make unit``
-(``pytest tests``) leaves it unset, so nothing in this folder is collected there.
+(``pytest tests``) leaves it unset, so nothing in this folder is collected there. With only
+``NDCLAB_HANDOUTS`` set (a folder of handout PDFs), only ``test_handouts.py`` is collected.
 """
 
 from __future__ import annotations
@@ -13,7 +14,9 @@ import pytest
 from site_browser import Chromium, chromium_binary, redirect_target, serve
 
 if not os.environ.get("NDCLAB_SITE"):
-    collect_ignore_glob = ["*.py"]
+    # the handout checks need only the PDFs (NDCLAB_HANDOUTS), not a built site
+    collect_ignore_glob = (["test_site.py", "build_site.py"] if os.environ.get("NDCLAB_HANDOUTS")
+                           else ["*.py"])
 
 SKIP_PAGES = ("_static", "_sources", "_images")
 

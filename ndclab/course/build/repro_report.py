@@ -1,16 +1,27 @@
-"""Gather every lab's reproduction table into one book page and a README summary."""
+"""Gather the labs' reproduction tables into the book's report pages and a README summary.
+
+The book gets a summary page (counts by source and kind, a chart of status per lab) and one
+page per lab with its rows; the README's summary block comes from the same counting code.
+"""
 
 from __future__ import annotations
 
 import csv
+import re
+import shutil
 from collections import Counter
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ndclab.course.coursemap import LABS
 from ndclab.course.repro import KINDS, STATUSES
 
-__all__ = ["SOURCES", "headline", "load_tables", "main", "readme_block", "report_markdown",
-           "summary_counts", "update_readme"]
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+__all__ = ["CHART", "LAB_PAGES", "SOURCES", "headline", "lab_report_markdown", "lab_title",
+           "load_tables", "main", "plot_status_per_lab", "readme_block", "status_per_lab",
+           "summary_counts", "summary_markdown", "update_readme", "write_report_pages"]
 
 
 def load_tables(directory: Path) -> dict[str, list[dict[str, str]]]:
@@ -98,50 +109,245 @@ def headline(counts: dict[tuple[str, str], Counter]) -> list[str]:
     return lines
 
 
-def report_markdown(tables: dict[str, list[dict[str, str]]]) -> str:
-    """Return the book page: overall counts, then one table per lab linking back to the lab.
+_INTRO = (
+    "Every number a lab reproduces, next to the source's value. Kinds: `printed`, a number "
+    "printed in the source (the *where* column says where); `derived`, the source's own "
+    "formula evaluated on its printed numbers (the note gives the formula); `claim`, a "
+    "qualitative statement (the note gives the test that decides it). Status: `reproduced`, "
+    "within 2 % or within the printed precision (half a unit of the last printed digit); "
+    "`approximate`, within 10 %; `differs-explained`, the note gives the reason; "
+    "`not-determinable`, the source value is illegible. The labs write these tables when "
+    "they run (`data/reproduction/labNN.csv`).")
+#: Folder (under the book's ``course/``) of the per-lab report pages, and the chart's file.
+LAB_PAGES = "reproduction"
+CHART = "reproduction_status.png"
+#: Bar colours of the statuses, in :data:`ndclab.course.repro.STATUSES` order.
+_STATUS_COLORS = ("#2e7d32", "#9ccc65", "#ef6c00", "#9e9e9e")
+
+
+def lab_title(name: str) -> str:
+    """Return ``"Lab 02: Rigid-body PD and PID control"`` for the table name ``"lab02"``.
+
+    Parameters
+    ----------
+    name : str
+        A table name ``labNN``.
+
+    Returns
+    -------
+    str
+        The lab's number and title (from :data:`ndclab.course.coursemap.LABS`); the number
+        alone for a lab the course map does not list.
+    """
+    lab = {f"lab{lab.number:02d}": lab for lab in LABS}.get(name)
+    return f"Lab {name[3:5]}: {lab.title}" if lab else f"Lab {name[3:5]}"
+
+
+def status_per_lab(tables: dict[str, list[dict[str, str]]]) -> dict[str, Counter]:
+    """Count each lab's rows by status.
+
+    Parameters
+    ----------
+    tables : dict of str to list of dict
+        ``{"labNN": rows}`` as :func:`load_tables` reads them.
+
+    Returns
+    -------
+    dict of str to collections.Counter
+        ``{"labNN": counts by status}``, in the order of `tables`.
+    """
+    return {name: Counter(r["status"] for r in rows) for name, rows in tables.items()}
+
+
+def plot_status_per_lab(tables: dict[str, list[dict[str, str]]], ax: Axes | None = None) -> Axes:
+    """Draw one horizontal bar per lab, stacked by status, and return the Axes.
+
+    Parameters
+    ----------
+    tables : dict of str to list of dict
+        ``{"labNN": rows}`` as :func:`load_tables` reads them.
+    ax : matplotlib.axes.Axes or None
+        Axes to draw on; None draws on a new 7.2 x 4.4 inch figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on (Lab 01 at the top).
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.2, 4.4))
+    counts = status_per_lab(tables)
+    names = list(counts)
+    y = list(range(len(names)))
+    left = [0] * len(names)
+    for status, color in zip(STATUSES, _STATUS_COLORS, strict=True):
+        widths = [counts[n][status] for n in names]
+        ax.barh(y, widths, left=left, color=color, label=status, height=0.7)
+        for i, w in enumerate(widths):
+            if w >= 3:
+                ax.text(left[i] + w / 2, i, str(w), ha="center", va="center", fontsize=9,
+                        color="white" if status != "approximate" else "black")
+        left = [a + b for a, b in zip(left, widths, strict=True)]
+    ax.set_yticks(y, [f"Lab {n[3:5]}" for n in names], fontsize=10)
+    ax.invert_yaxis()
+    ax.set_xlabel("rows of the reproduction table", fontsize=10)
+    ax.tick_params(axis="x", labelsize=10)
+    ax.set_xlim(0, max(left, default=1) * 1.02)
+    ax.legend(loc="lower right", fontsize=9, frameon=False)
+    ax.set_title("Status of every reproduced number, per lab", fontsize=11)
+    for side in ("top", "right"):
+        ax.spines[side].set_visible(False)
+    return ax
+
+
+def _cell_text(text: str) -> str:
+    """Escape Markdown/MyST punctuation, so that a CSV field shows as typed in a table cell."""
+    out = re.sub(r"([\\`*_\[\]<>$|{}~#!&])", r"\\\1", text.strip())
+    out = re.sub(r"^([-+])(?=\s)", r"\\\1", out)  # not a list item
+    return re.sub(r"^(\d+)([.)])(?=\s)", r"\1\\\2", out)
+
+
+def _row_cells(r: dict[str, str]) -> list[str]:
+    """Return the six cells of one table row: kind, where, source, ndclab, status, note."""
+    unit = f" {r['unit']}" if r["unit"] else ""
+    where = f"**{_cell_text(r['quantity'])}**\\\n{_cell_text(r['section'])}"
+    source = _cell_text(r["source_value"] + unit) if r["source_value"] else "–"
+    ndclab = _cell_text(r["ndclab_value"] + unit)
+    if r["rel_diff"]:
+        ndclab += f"\\\n({100 * float(r['rel_diff']):+.1f} %)"
+    label = {"derived": "formula", "claim": "test"}.get(r["kind"], "basis")
+    notes = [f"{label}: {r['basis']}" if r["basis"] else "",
+             f"OCR: '{r['quote']}'" if r["quote"] else "", r["note"]]
+    note = "\\\n".join(_cell_text(x) for x in notes if x.strip())
+    return [r["kind"], where, source, ndclab, r["status"], note]
+
+
+def lab_report_markdown(name: str, rows: list[dict[str, str]]) -> str:
+    """Return the report page of one lab: its counts and one readable table of its rows.
+
+    The table (a ``list-table`` of class ``repro-table``) has the columns kind, where
+    (quantity and section), source value, ndclab value (with the relative difference),
+    status and note (basis, OCR quote and note); ``ndclab.css`` makes it fit the column
+    and wrap every cell.
+
+    Parameters
+    ----------
+    name : str
+        The table name ``labNN``.
+    rows : list of dict
+        Its rows, CSV records keyed by :data:`ndclab.course.repro.COLUMNS`.
+
+    Returns
+    -------
+    str
+        The Markdown page, for ``course/reproduction/labNN.md``.
+    """
+    lab = {f"lab{lab.number:02d}": lab for lab in LABS}.get(name)
+    title = lab_title(name)
+    counts = Counter(r["status"] for r in rows)
+    link = f"[{title}](../../labs/{lab.slug}.ipynb)" if lab else title
+    where = f" of {lab.source}" if lab else ""
+    tally = ", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s])
+    lines = [f"# Lab {name[3:5]} reproduction", "",
+             f"The numbers{where} that {link} reproduces, with ndclab's value for the manual's "
+             f"apparatus: {len(rows)} rows, {tally}. Kinds and statuses are explained in the "
+             "[reproduction report](../reproduction.md); the rows come from "
+             f"`data/reproduction/{name}.csv`.", "",
+             "```{list-table}", ":header-rows: 1", ":class: repro-table",
+             ":widths: 9 20 12 14 12 33", "",
+             "* - kind", "  - where", "  - source", "  - ndclab", "  - status", "  - note"]
+    for r in rows:
+        first, *rest = _row_cells(r)
+        lines.append(f"* - {first}")
+        for cell in rest:
+            lines.append("  - " + cell.replace("\n", "\n    "))
+    lines += ["```", ""]
+    return "\n".join(lines)
+
+
+def summary_markdown(tables: dict[str, list[dict[str, str]]], chart: str | None = CHART) -> str:
+    """Return the summary page: counts by source and kind, the chart, one line per lab.
+
+    The headline sentences and the counts table are those of :func:`readme_block` (the same
+    code), so the README and the book agree.
 
     Parameters
     ----------
     tables : dict of str to list of dict
         ``{"labNN": rows}`` as :func:`load_tables` reads them, each row a CSV record keyed
         by :data:`ndclab.course.repro.COLUMNS`.
+    chart : str or None
+        File name of the status chart next to the page (:func:`plot_status_per_lab`);
+        None leaves it out.
 
     Returns
     -------
     str
-        The Markdown page "Reproduction report".
+        The Markdown page "Reproduction report", for ``course/reproduction.md``.
     """
-    slugs = {f"lab{lab.number:02d}": lab for lab in LABS}
-    lines = ["# Reproduction report", "",
-             "Every number a lab reproduces, next to the source's value. Kinds: `printed`, a "
-             "number printed in the source (the section column says where); `derived`, the "
-             "source's own formula evaluated on its printed numbers (basis: the formula); "
-             "`claim`, a qualitative statement (basis: the test that decides it). Status: "
-             "`reproduced`, within 2 % or within the printed precision (half a unit of the "
-             "last printed digit); `approximate`, within 10 %; `differs-explained`, the note "
-             "gives the reason; `not-determinable`, the source value is illegible. The labs "
-             "write these tables when they run (`data/reproduction/labNN.csv`).", ""]
     counts = summary_counts(tables)
-    lines += headline(counts) + [""] + _counts_table(counts) + [""]
-    for name, rows in tables.items():
-        lab = slugs.get(name)
-        title = f"Lab {name[3:5]}: {lab.title}" if lab else name
-        link = f"[{title}](../labs/{lab.slug}.ipynb)" if lab else title
-        lines += [f"## {link}", "",
-                  "| where | kind | quantity | unit | source | ndclab | rel. diff | status | "
-                  "note |",
-                  "|---|---|---|---|---|---|---|---|---|"]
-        for r in rows:
-            rel = f"{100 * float(r['rel_diff']):+.1f} %" if r["rel_diff"] else ""
-            extra = [f"{r['kind']}: {r['basis']}" if r["basis"] else "",
-                     f"OCR: '{r['quote']}'" if r["quote"] else "", r["note"]]
-            note = "; ".join(x for x in extra if x).replace("|", "/")
-            lines.append(f"| {r['section']} | {r['kind']} | {r['quantity']} | {r['unit']} | "
-                         f"{r['source_value']} | {r['ndclab_value']} | {rel} | {r['status']} | "
-                         f"{note} |")
-        lines.append("")
+    lines = ["# Reproduction report", "", _INTRO + " Each lab has a page with all of its rows.",
+             "", *headline(counts), "", "```{container} repro-counts", "",
+             *_counts_table(counts), "```", "",
+             "## Status per lab", ""]
+    if chart:
+        lines += [f"```{{figure}} {chart}", ":width: 720px",
+                  ":alt: one bar per lab, its rows stacked by status", "",
+                  "Rows of each lab's reproduction table by status.", "```", ""]
+    lines += ["```{container} repro-counts repro-labs", "",
+              "| lab | rows | " + " | ".join(STATUSES) + " |",
+              "|---|---|" + "---|" * len(STATUSES)]
+    for name, c in status_per_lab(tables).items():
+        lines.append(f"| [{lab_title(name)}]({LAB_PAGES}/{name}.md) | {sum(c.values())} | "
+                     + " | ".join(str(c[s]) for s in STATUSES) + " |")
+    lines += ["```", ""]
     return "\n".join(lines)
+
+
+def write_report_pages(course_dir: Path, tables: dict[str, list[dict[str, str]]]) -> list[Path]:
+    """Write the summary page, its chart and one page per lab into the book's ``course/``.
+
+    ``course/reproduction.md``, ``course/reproduction_status.png`` (drawn at 200 dpi: sharp
+    at 2x) and ``course/reproduction/labNN.md``; the folder of lab pages is emptied first,
+    so a table that is gone leaves no stale page.
+
+    Parameters
+    ----------
+    course_dir : pathlib.Path
+        The book's ``course`` folder.
+    tables : dict of str to list of dict
+        ``{"labNN": rows}`` as :func:`load_tables` reads them.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The written files, the summary page first.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    course_dir = Path(course_dir)
+    pages = course_dir / LAB_PAGES
+    if pages.exists():
+        shutil.rmtree(pages)
+    pages.mkdir(parents=True)
+    fig, ax = plt.subplots(figsize=(7.2, 0.8 + 0.3 * len(tables)))
+    plot_status_per_lab(tables, ax=ax)
+    fig.tight_layout()
+    fig.savefig(course_dir / CHART, dpi=200)
+    plt.close(fig)
+    summary = course_dir / "reproduction.md"
+    summary.write_text(summary_markdown(tables), encoding="utf-8")
+    written = [summary, course_dir / CHART]
+    for name, rows in tables.items():
+        page = pages / f"{name}.md"
+        page.write_text(lab_report_markdown(name, rows), encoding="utf-8")
+        written.append(page)
+    return written
 
 
 README_START = "<!-- reproduction-summary:start -->"

@@ -8,12 +8,18 @@ import shutil
 import sys
 from pathlib import Path
 
-from ndclab.course.build.repro_report import load_tables, report_markdown
+import nbformat
+
+from ndclab.course.build.repro_report import LAB_PAGES, load_tables, write_report_pages
 from ndclab.course.calibration import calibration_markdown
 from ndclab.course.edition import write_edition
 from ndclab.course.repro import reproduction_dir
 
-__all__ = ["main"]
+__all__ = ["REPORT_LINK_TAG", "link_lab_reports", "main"]
+
+#: Tag of the markdown cell that links a staged lab to its reproduction page (the print
+#: stylesheet leaves it out of the handouts).
+REPORT_LINK_TAG = "repro-link"
 
 
 def _write_course_map(course_dir: Path) -> None:
@@ -34,13 +40,52 @@ def _write_course_map(course_dir: Path) -> None:
                                        encoding="utf-8")
 
 
+def link_lab_reports(labs_dir: Path, tables: dict[str, list[dict[str, str]]]) -> list[Path]:
+    """Append a link to its reproduction page to each staged lab that has a table.
+
+    The cell (markdown, tagged :data:`REPORT_LINK_TAG`, its text in a container of that
+    class, which the print stylesheet leaves out) goes at the end of the staged copy in the
+    book's ``labs/``; the notebooks in the repository's ``labs/`` are not touched.
+
+    Parameters
+    ----------
+    labs_dir : pathlib.Path
+        The staged labs (``book/labs``).
+    tables : dict of str to list of dict
+        ``{"labNN": rows}`` as :func:`ndclab.course.build.repro_report.load_tables` reads
+        them.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The notebooks that got the link.
+    """
+    linked = []
+    for path in sorted(Path(labs_dir).glob("[0-9][0-9]_*.ipynb")):
+        name = f"lab{path.name[:2]}"
+        if name not in tables:
+            continue
+        nb = nbformat.read(path, as_version=4)
+        cell = nbformat.v4.new_markdown_cell(
+            f"```{{container}} {REPORT_LINK_TAG}\n"
+            f"**Reproduction.** Every number of this lab next to its source's value, row by "
+            f"row: {{doc}}`Lab {path.name[:2]} reproduction </course/{LAB_PAGES}/{name}>` "
+            f"({len(tables[name])} rows; all labs: {{doc}}`/course/reproduction`).\n```")
+        cell.metadata["tags"] = [REPORT_LINK_TAG]
+        nb.cells.append(cell)
+        nbformat.write(nb, path)
+        linked.append(path)
+    return linked
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``python -m ndclab.course.build.stage_book --edition student labs book/labs``.
 
     Replaces the destination folder with the edition of the labs, then writes the course
-    map (``course/map.md``, ``course/course_map.png``), the reproduction report
-    (``course/reproduction.md``) and the calibration page (``course/calibration.md``, from
-    ``data/calibration.csv``) next to it.
+    map (``course/map.md``, ``course/course_map.png``), the reproduction report (the summary
+    ``course/reproduction.md`` with its chart, and one page per lab in
+    ``course/reproduction/``, linked from the end of each staged lab) and the calibration
+    page (``course/calibration.md``, from ``data/calibration.csv``) next to it.
 
     Parameters
     ----------
@@ -63,9 +108,11 @@ def main(argv: list[str] | None = None) -> int:
     print(f"staged {len(written)} lab notebooks ({args.edition} edition) into {args.dst}")
     course = args.dst.parent / "course"
     _write_course_map(course)
-    report = course / "reproduction.md"
-    report.write_text(report_markdown(load_tables(reproduction_dir())), encoding="utf-8")
-    print(f"wrote {report}")
+    tables = load_tables(reproduction_dir())
+    pages = write_report_pages(course, tables)
+    linked = link_lab_reports(args.dst, tables)
+    print(f"wrote {pages[0]} and {len(pages) - 2} lab report pages in {course / LAB_PAGES} "
+          f"(linked from {len(linked)} labs)")
     cal_rows = list(csv.DictReader((reproduction_dir().parent / "calibration.csv").open(
         encoding="utf-8")))
     (course / "calibration.md").write_text(calibration_markdown(cal_rows), encoding="utf-8")
