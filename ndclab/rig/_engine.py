@@ -174,10 +174,16 @@ def pack(rig: Rig, setup: Setup, plants, ccs) -> KernelArgs:
 
 
 def outputs(B: int, n: int, every: int):
-    """Zeroed kernel outputs: encoders, effort, disturbance, status, carry."""
+    """Kernel outputs: encoders, effort, disturbance, status, carry (zeroed).
+
+    The records are written by the kernel up to each run's sample count, so only their first
+    sample (what a run aborted before its first acquisition shows) is zeroed here: zeroing
+    megabytes of records that are overwritten cost ~15 % of a batch.
+    """
     m = -(-n // every)
-    z = np.zeros
-    return z((B, 3, m)), z((B, m)), z((B, m)), z((B, 5)), z((B, 6))
+    enc, u, d = np.empty((B, 3, m)), np.empty((B, m)), np.empty((B, m))
+    enc[..., 0] = u[:, 0] = d[:, 0] = 0.0
+    return enc, u, d, np.zeros((B, 5)), np.zeros((B, 6))
 
 
 _PARALLEL_LOCK = threading.Lock()
@@ -218,8 +224,11 @@ def execute(rig: Rig, setup: Setup, plants, ccs, controllers) -> list[Run]:
             if not np.any(status[:, 0] == 0):
                 break
     reprs = {id(p): repr(p) for p in plants}  # a batch often shares one PlantParams
-    return [make_run(rig, setup, outs, b, reprs[id(plants[b])], controllers[b], reference)
-            for b in range(B)]
+    reference.setflags(write=False)
+    times = np.arange(reference.size) * (rig.Ts * e)
+    times.setflags(write=False)
+    return [make_run(rig, setup, outs, b, reprs[id(plants[b])], controllers[b], reference,
+                     times) for b in range(B)]
 
 
 def _run_kernel(args: KernelArgs, sample_every: int, outs) -> None:
@@ -275,7 +284,7 @@ def run_callback(rig: Rig, setup: Setup, controller: Callback) -> Run:
     e = setup.sample_every
     dec = (full[0][:, :, ::e], full[1][:, ::e], full[2][:, ::e], full[3], full[4])
     dec[3][0, 4] = -(-int(full[3][0, 4]) // e)
-    run = make_run(rig, setup, dec, 0, repr(rig.params), controller, r_all[::e])
+    run = make_run(rig, setup, dec, 0, repr(rig.params), controller, r_all[::e].copy())
     if bad is not None and run.abort is not None:
         msg = (f"Abort Control: the Callback controller returned {bad} (not a finite effort) at "
                f"t = {run.abort.time_s:.6g} s")
@@ -300,11 +309,12 @@ ABORT_MESSAGES = {
 
 
 def make_run(rig: Rig, setup: Setup, outs, b: int, params: str, controller,
-             reference: np.ndarray) -> Run:
+             reference: np.ndarray, times: np.ndarray | None = None) -> Run:
     """Return the `Run` of row `b` of the kernel outputs (`reference`: decimated)."""
     enc, u_v, d_v, ab, _ = outs
     e = setup.sample_every
     cnt = max(1, int(ab[b, 4]))
+    times = np.arange(reference.size) * (rig.Ts * e) if times is None else times
     abort = None
     code = int(ab[b, 0])
     if code:
@@ -322,7 +332,8 @@ def make_run(rig: Rig, setup: Setup, outs, b: int, params: str, controller,
             "trajectory": setup.trajectory, "imperfections": setup.imperfections_repr,
             "params": params, "servo_multiple": rig.servo_multiple}
     # The kernel never leaves NaN/inf (it aborts first) and the output rows belong to this
-    # run alone, so they are handed over without a copy; the reference is shared, so copied.
-    return Run._trusted(t=np.arange(cnt) * (rig.Ts * e), reference=reference[:cnt].copy(),
+    # run alone, so they are handed over without a copy. The time base and the reference are
+    # the batch's own arrays, shared by its runs as read-only views (Run makes them so).
+    return Run._trusted(t=times[:cnt], reference=reference[:cnt],
                         encoders=enc[b, :, :cnt], control_v=u_v[b, :cnt],
                         disturbance_v=d_v[b, :cnt], abort=abort, meta=meta)

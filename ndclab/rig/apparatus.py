@@ -191,23 +191,22 @@ class Rig:
         return self._check_compiled(controller, None)
 
     def _check_compiled(self, controller: Controller, cc: CompiledController | None) -> bool:
-        """`check_stability`, reusing `cc` (this rig's compilation of it) on a cache miss."""
+        """`check_stability` of `cc`, this rig's compilation of `controller` (None: compile)."""
+        if cc is None:
+            cc = compile_controller(controller, self.Ts_control, self.params.n_disks)
         delay = self.imperfections.computation_delay
-        key = (controller, self.config, self.inertia, self.Ts_control, delay, self.weights)
-        try:
-            rho = _RADIUS_CACHE.get(key)
-        except TypeError:  # an unhashable controller: no cache
-            key, rho = None, None
+        # keyed on the compiled law itself, so that controllers holding arrays (state
+        # feedback) are cached too
+        key = (cc.Ac.shape, cc.Ac.tobytes(), cc.Bc.tobytes(), cc.Cc.tobytes(), cc.Dc.tobytes(),
+               cc.open_loop, self.config, self.inertia, self.Ts_control, delay, self.weights)
+        rho = _RADIUS_CACHE.get(key)
         if rho is None:
-            if cc is None:
-                cc = compile_controller(controller, self.Ts_control, self.params.n_disks)
             rho = 0.0 if cc.open_loop else loop_radius(
                 _nominal_plant(self.config, self.inertia, self.weights), cc, self.Ts_control,
                 delay)
-            if key is not None:
-                if len(_RADIUS_CACHE) >= _RADIUS_CACHE_SIZE:
-                    _RADIUS_CACHE.clear()
-                _RADIUS_CACHE[key] = rho
+            if len(_RADIUS_CACHE) >= _RADIUS_CACHE_SIZE:
+                _RADIUS_CACHE.clear()
+            _RADIUS_CACHE[key] = rho
         if rho > 1.0 + 1e-9:
             warnings.warn(
                 f"the sampled closed loop of this {type(controller).__name__} controller is "
@@ -355,7 +354,7 @@ def _nominal_plant(config: int, inertia: str, weights: tuple = ()) -> PlantParam
     return mount_weights(manual_plant(config, inertia), weights)
 
 
-#: spectral radius of the nominal sampled loop per (controller, config, inertia, Ts, delay,
-#: weights); large enough for a lab's batches (a design sweep of a few thousand controllers)
+#: spectral radius of the nominal sampled loop per (compiled controller, config, inertia, Ts,
+#: delay, weights); large enough for a lab's batches (a sweep of a few thousand controllers)
 _RADIUS_CACHE: dict[tuple, float] = {}
 _RADIUS_CACHE_SIZE = 8192
