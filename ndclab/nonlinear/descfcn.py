@@ -65,7 +65,10 @@ def saturation_df(amplitude: ArrayLike, limit: float = 1.0, slope: float = 1.0) 
     limit, k = _positive("limit", limit), _positive("slope", slope)
     A = _amplitudes(amplitude)
     r = np.minimum(limit / k / A, 1.0)
-    return k * (2 / np.pi) * (np.arcsin(r) + r * np.sqrt(1 - r * r))
+    # the shape (2/pi)(asin r + r sqrt(1 - r^2)) is <= 1 (= 1 for A <= d); computed first and
+    # capped, so that rounding never gives N(A) above k (k (2/pi) (pi/2) can be k + 1 ulp)
+    shape = (2 / np.pi) * (np.arcsin(r) + r * np.sqrt(1 - r * r))
+    return k * np.minimum(shape, 1.0)
 
 
 def coulomb_df(amplitude: ArrayLike, force: float) -> np.ndarray:

@@ -92,6 +92,33 @@ def _on_imag_axis(coeffs: np.ndarray, sign: float) -> np.ndarray:
     return np.array([c * (sign * 1j) ** (n - i) for i, c in enumerate(coeffs)])
 
 
+def _polish(S: ct.StateSpace, w: float) -> float:
+    """Move a phase crossover `w` to where the evaluated Im G(jw) is closest to 0.
+
+    The roots of Im[N(jw) D(-jw)] come from the transfer-function coefficients of `S`, which
+    carry its conversion's rounding (spurious 1e-13 coefficients): near a lightly damped pole
+    Im G changes so fast that such a root is no crossover of `S` (Popov's k_max came out
+    1.5e-9 above the Hurwitz limit of 0.125/(s^3 + 0.5395 s^2 + 390.08 s + 195.03)). Secant
+    steps on Im G(jw) from `S` itself, kept within 1e-6 of `w`, return the best point tried.
+    """
+    def im(x: float) -> float:
+        return float(eval_ss(S.A, S.B, S.C, S.D, np.array([1j * x]))[0, 0, 0].imag)
+
+    best, f_best = w, abs(im(w))
+    x0, x1 = w, w * (1 + 1e-9)
+    f0, f1 = im(x0), im(x1)
+    for _ in range(8):
+        if f1 == f0 or f_best == 0.0:
+            break
+        x0, f0, x1 = x1, f1, x1 - f1 * (x1 - x0) / (f1 - f0)
+        if not abs(x1 - w) <= 1e-6 * w:
+            break
+        f1 = im(x1)
+        if abs(f1) < f_best:
+            best, f_best = x1, abs(f1)
+    return float(best)
+
+
 def critical_frequencies(G: ct.StateSpace | ct.TransferFunction) -> np.ndarray:
     """Frequencies (rad/s) a grid must hold to decide a frequency condition on `G` exactly.
 
@@ -124,7 +151,9 @@ def critical_frequencies(G: ct.StateSpace | ct.TransferFunction) -> np.ndarray:
     out = []
     if P.size > 1:
         r = np.roots(P)
-        out += [float(x.real) for x in r if abs(x.imag) <= 1e-9 * max(1.0, abs(x)) and x.real > 0]
+        S = ct.ss(G)
+        out += [_polish(S, float(x.real)) for x in r
+                if abs(x.imag) <= 1e-9 * max(1.0, abs(x)) and x.real > 0]
     for p in np.roots(den):
         wn, sig = abs(p), -p.real
         if p.imag > 0 and sig < 0.2 * wn:  # lightly damped: resonance narrower than a decade

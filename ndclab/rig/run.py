@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -13,6 +11,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ndclab.rig import _ecp_export
+from ndclab.rig._ecp_export import parse_numbers
 from ndclab.rig.signals import SIGNAL_ALIASES, SIGNAL_LABELS
 from ndclab.rig.trajectory import Trajectory
 
@@ -342,7 +342,7 @@ class Run:
             raise ValueError(f"{str(path)!r} line 4: unexpected columns {lines[3]!r}")
         rows = []
         for k, line in enumerate(lines[4:], start=5):
-            rows.append(_parse_numbers(line.split(","), len(CSV_COLUMNS), path, k, line))
+            rows.append(parse_numbers(line.split(","), len(CSV_COLUMNS), path, k, line))
         if not rows:
             raise ValueError(f"{str(path)!r} has no data rows")
         d = np.array(rows).T
@@ -396,94 +396,65 @@ def _parse_header_json(line: str, prefix: str, path: Path, lineno: int) -> Any:
         raise ValueError(f"{str(path)!r} line {lineno}: bad JSON ({exc}): {line!r}") from None
 
 
-def _all_numbers(fields: list[str]) -> bool:
-    try:
-        [float(f) for f in fields]
-    except ValueError:
-        return False
-    return True
+# --- ECP Executive export (read by ndclab.rig._ecp_export) -------------------------------------
 
 
-def _parse_numbers(fields: list[str], ncol: int, path: Path, lineno: int, line: str) -> list[float]:
-    if len(fields) != ncol:
-        raise ValueError(
-            f"{str(path)!r} line {lineno}: expected {ncol} columns, got {len(fields)}: {line!r}"
-        )
-    try:
-        values = [float(f) for f in fields]
-    except ValueError:
-        raise ValueError(f"{str(path)!r} line {lineno}: non-numeric value in {line!r}") from None
-    if not all(math.isfinite(v) for v in values):
-        raise ValueError(f"{str(path)!r} line {lineno}: NaN or inf in {line!r}")
-    return values
-
-
-# --- ECP Executive export --------------------------------------------------------------------
-
-_ECP_COLUMNS = (
-    ("sample", r"sample(?:\s*(?:no\.?|number|#))?"),
-    ("time", r"time"),
-    ("reference", r"(?:commanded|command|cmd\.?)(?:\s*(?:position|pos\.?))?|reference"),
-    ("enc", r"(?:encoder|enc\.?)\s*#?\s*(?P<encno>[123])(?:\s*(?:position|pos\.?))?"),
-    ("control", r"control\s*effort|control|effort"),
-    ("disturbance", r"disturbance(?:\s*(?:effort|voltage|input))?"),
-)
-_ECP_TOKEN = re.compile("|".join(rf"\b(?P<{k}>{p})(?![\w])" for k, p in _ECP_COLUMNS))
-_COMMENT_CHARS = (";", "%", "#", "//")
-
-
-def _ecp_key(m: re.Match[str]) -> str:
-    return f"enc{m.group('encno')}" if m.lastgroup == "enc" else str(m.lastgroup)
-
-
-def _ecp_header_names(header: str, ncol: int) -> list[str]:
-    """Map a header line to `ncol` column keys ('sample', 'time', 'enc1', ...; '?x' unknown).
-
-    Names separated by tabs, commas or 2+ spaces are matched one by one; otherwise the
-    known names are found in the single-space-separated text.
-    """
-    text = re.sub(r"\[[^\]]*\]|\([^)]*\)", " ", header.lower())  # drop units in brackets
-    fields = [f.strip() for f in re.split(r"\t|,|\s{2,}", text) if f.strip()]
-    if len(fields) == ncol:
-        out = []
-        for f in fields:
-            m = _ECP_TOKEN.fullmatch(" ".join(f.split()))
-            out.append(_ecp_key(m) if m else "?" + f)
-        return out
-    names, pos = [], 0
-    for m in _ECP_TOKEN.finditer(text):
-        if text[pos:m.start()].strip():
-            names.append("?" + " ".join(text[pos:m.start()].split()))
-        names.append(_ecp_key(m))
-        pos = m.end()
-    if text[pos:].strip():
-        names.append("?" + " ".join(text[pos:].split()))
-    return names
-
-
-def read_ecp_export(path: str | Path, *, Ts: float | None = None) -> Run:
+def read_ecp_export(
+    path: str | Path, *, Ts: float | None = None, servo_Ts: float | None = None,
+    sample_every: int | None = None, require: str | Sequence[str] | None = None,
+) -> Run:
     """Read a column text file exported by the ECP Executive into a :class:`Run`.
 
-    The file holds whitespace- (or tab-, comma-) separated numeric columns under a header
-    line naming them, e.g. ``Sample  Time  Commanded Position  Encoder 1 Position  Control
-    Effort``. Names are matched case-insensitively; units in brackets are ignored; lines
-    starting with ``;``, ``%``, ``#`` or ``//`` and blank lines are skipped, as are ``[``/``]``
-    around the data. Missing encoders (and a missing commanded position or disturbance) become
-    zero rows, listed in ``meta["missing"]``. Time is in seconds; without a Time column it is
-    ``Sample * Ts``. Positions are counts and Control Effort volts, as exported with the
-    Executive's "Counts" user units.
+    The layout of an Executive export: a header line naming the columns, separated by two or
+    more spaces (or tabs, commas), e.g. ``Sample   Time   Commanded Pos   Encoder 1 Pos
+    Control Effort``; a blank line; the rows, whitespace- (or comma-) separated, inside MATLAB
+    brackets (``[ 0 0.000 0 0 0.0000;`` ... ``]``). Lines before the header line are kept in
+    ``meta["preamble"]``; lines starting with ``;``, ``%``, ``#`` or ``//`` and blank lines
+    are skipped, as are a UTF-8 byte-order mark, CRLF line ends and a DOS end-of-file mark.
+    Names are matched case-insensitively (``Encoder 1 Position``, ``Enc 1 Pos``, ``Cmd Pos``,
+    ``Disturbance``...); a name this reader does not know is kept as ``"?name"`` in
+    ``meta["columns"]`` and ignored, unless it is close to a known name (a misspelling), which
+    is refused. Missing encoders (and a missing commanded position, control effort or
+    disturbance) become zero rows, listed in ``meta["missing"]``.
+
+    Units follow a name in brackets or parentheses and are converted: time ``s`` or ``ms``;
+    positions ``counts``, ``deg`` or ``rad`` (the Executive's User Units; 16,000 counts per
+    revolution); efforts ``V``. Other units are refused by name. Without a unit, times are
+    seconds, positions counts and efforts volts.
+
+    Times printed to 1 ms (the Executive's 3 decimals) are not the sample times: at 0.884 ms
+    servo cycles they repeat (every cycle) or alternate (9 and 8 ms every 10 cycles). When the
+    printed times are not evenly spaced, the sample period is the one multiple ``N x servo_Ts``
+    that fits every printed time to within its resolution (``meta["sample_every"] = N``), and
+    the times are rebuilt as ``t0 + k N servo_Ts`` (k from the Sample column, else the row).
+    If no multiple fits, the period is estimated from the times with a warning. The file is
+    read in blocks, so a file of a million rows needs little more memory than the Run.
 
     Parameters
     ----------
     path : str or Path
         File to read.
     Ts : float, optional
-        Data sampling period (s); required if the file has no Time column.
+        Data sampling period (s). With a Time column, the times are rebuilt with it (each
+        printed time must fit to within its resolution); without one, ``t = Sample * Ts``.
+    servo_Ts : float, optional
+        The servo period (s) of the unit that recorded the file; default 0.000884, the rig's
+        ``Rig().Ts``.
+    sample_every : int, optional
+        The Executive's "sample every N servo cycles" setting; sets ``Ts = N * servo_Ts``.
+        Give `Ts` or `sample_every`, not both.
+    require : str or sequence of str, optional
+        Signals the file must hold (``"enc1"``, ``"enc2"``, ``"enc3"``, ``"reference"``,
+        ``"control"``, ``"disturbance"`` or their aliases); a missing one is an error naming it
+        and the columns found. Default: at least one encoder column.
 
     Returns
     -------
     Run
-        With ``meta = {"source": ..., "Ts": ..., "columns": [...], "missing": [...]}``.
+        With ``meta``: ``source``, ``Ts`` (the data period), ``columns`` (keys),
+        ``header`` (the names as written), ``units``, ``missing``, ``preamble``,
+        ``time_source`` (``"file"``, ``"Ts"``, ``"servo_Ts x sample_every"`` or
+        ``"estimated"``), ``time_resolution_s``, and ``sample_every`` when it was recovered.
 
     Examples
     --------
@@ -494,65 +465,5 @@ def read_ecp_export(path: str | Path, *, Ts: float | None = None) -> Run:
     >>> run.n, round(run.fs_hz, 1), run.meta["missing"]
     (453, 226.2, ['enc2', 'enc3', 'disturbance'])
     """
-    if Ts is not None and not (math.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"{Ts=} must be positive")
-    path = Path(path)
-    header: tuple[int, str] | None = None
-    names: list[str] = []
-    rows: list[list[float]] = []
-    text = path.read_text(encoding="utf-8", errors="replace")
-    for lineno, raw in enumerate(text.splitlines(), 1):
-        line = raw.strip()
-        if line.startswith(_COMMENT_CHARS):
-            continue
-        line = line.strip("[]; \t")  # MATLAB-style "[ ... ;" around the data
-        if not line:
-            continue
-        fields = line.replace(",", " ").split()
-        if header is None:
-            if not _all_numbers(fields):
-                header = (lineno, raw.strip())
-                continue
-            raise ValueError(f"{str(path)!r} line {lineno}: data before a header line: {raw!r}")
-        if not names:
-            names = _ecp_header_names(header[1], len(fields))
-            if len(names) != len(fields):
-                raise ValueError(
-                    f"{str(path)!r} line {header[0]}: header names {len(names)} columns "
-                    f"{names}, but line {lineno} has {len(fields)}: {raw!r}"
-                )
-        rows.append(_parse_numbers(fields, len(names), path, lineno, raw))
-    if header is None:
-        raise ValueError(f"{str(path)!r} has no header line naming the columns")
-    return _ecp_run(path, names, rows, Ts)
-
-
-def _ecp_run(path: Path, names: list[str], rows: list[list[float]], Ts: float | None) -> Run:
-    if not rows:
-        raise ValueError(f"{str(path)!r} has a header but no data rows")
-    dup = sorted({k for k in names if names.count(k) > 1 and not k.startswith("?")})
-    if dup:
-        raise ValueError(f"{str(path)!r}: duplicate columns {dup} in header {names}")
-    data = np.array(rows).T
-    col = {k: data[i] for i, k in enumerate(names) if not k.startswith("?")}
-    if "time" in col:
-        t = col["time"]
-    elif "sample" in col and Ts is not None:
-        t = col["sample"] * Ts
-    else:
-        raise ValueError(f"{str(path)!r} has no Time column; pass Ts= (columns: {names})")
-    n = t.shape[0]
-    zero = np.zeros(n)
-    wanted = ("reference", "enc1", "enc2", "enc3", "control", "disturbance")
-    missing = [k for k in wanted if k not in col]
-    if n > 1 and not np.all(np.diff(t) > 0):
-        k = int(np.argmin(np.diff(t) > 0)) + 1
-        raise ValueError(f"{str(path)!r}: time is not increasing at data row {k + 1}")
-    data_Ts = float(np.median(np.diff(t))) if n > 1 else Ts
-    return Run(
-        t, col.get("reference", zero),
-        np.vstack([col.get(f"enc{i}", zero) for i in (1, 2, 3)]),
-        col.get("control", zero), col.get("disturbance", zero),
-        meta={"source": str(path), "Ts": Ts if Ts is not None else data_Ts,
-              "columns": names, "missing": missing, "unit": "measured"},
-    )
+    return Run._trusted(**_ecp_export.read(path, Ts=Ts, servo_Ts=servo_Ts,
+                                           sample_every=sample_every, require=require))
