@@ -20,10 +20,8 @@ Targets: >= 1e6 steps/s, >= 100x the bare loop, agreement <= 1e-9. Runtime well 
 
 from __future__ import annotations
 
-import statistics
-import time
-
 import numpy as np
+from timing import median_s  # bench/timing.py (the script's own folder)
 
 from ndclab.nonlinear import ndcdesign as ndc
 from ndclab.nonlinear import ndcref, ndcsim
@@ -47,13 +45,7 @@ def build_plrqc():
 
 
 def _median_s(fn, repeats: int = REPEATS) -> float:
-    fn()  # warm-up: numba cache load
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return median_s(fn, repeats)
 
 
 def main() -> None:

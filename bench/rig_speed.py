@@ -28,13 +28,12 @@ and batch >= 0.5x of the minimal numba loop; memory proportional to the recorded
 
 from __future__ import annotations
 
-import statistics
-import time
 import tracemalloc
 
 import numba
 import numpy as np
 import scipy.signal
+from timing import median_s  # bench/timing.py (the script's own folder)
 
 from ndclab.rig import Imperfections, Rig, closed_loop, simulate_python_control
 from ndclab.rig.controllers import StateFeedback
@@ -47,13 +46,7 @@ BATCH = 32
 
 
 def _median_s(fn, repeats: int = REPEATS) -> float:
-    fn()  # warm-up: numba cache load, discretisation caches
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return median_s(fn, repeats)
 
 
 @numba.njit(cache=True)

@@ -5,17 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndclab.nonlinear import ndcdesign, ndcref, ndcsim
+from ndclab.nonlinear import ndcref, ndcsim
 from ndclab.obrien2019 import paper, voicecoil
 
 
 @pytest.fixture(scope="module")
 def gdndc():
-    P = voicecoil.surrogate_plant()
-    C = paper.nyquist_stable_controller(P)
-    CAS = paper.surrogate_cas(P)
-    u3 = ndcdesign.design_u3ndc(P, C, CAS, B3=0.2)
-    return ndcdesign.design_gdndc(P, C, CAS, limit=0.0055, u3=u3)
+    return paper.surrogate_gdndc()[2]
 
 
 def test_bare_loop_equals_input_output_response_and_the_kernel(gdndc):

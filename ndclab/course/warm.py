@@ -30,29 +30,20 @@ def _rig_batch() -> None:
     Rig(config=1).run_batch([PID(kp=0.025, kd=0.006), PID(kp=0.03, kd=0.006)], dwell(0.01))
 
 
-def _designs():
-    from ndclab.nonlinear import ndcdesign
-    from ndclab.obrien2019 import paper, voicecoil
-
-    P = voicecoil.surrogate_plant()
-    C = paper.nyquist_stable_controller(P)
-    CAS = paper.surrogate_cas(P)
-    u3 = ndcdesign.design_u3ndc(P, C, CAS, B3=0.2)
-    return P, ndcdesign.design_gdndc(P, C, CAS, limit=0.0055, u3=u3)
-
-
 def _ndc_linear() -> None:
     from ndclab.nonlinear import ndcsim
+    from ndclab.obrien2019.paper import surrogate_gdndc
 
-    P, gd = _designs()
+    P, _, gd = surrogate_gdndc()
     ndcsim.simulate(gd, P, duration_s=0.01, d_rms=0.01, rng=0)
 
 
 def _ndc_mechanism() -> None:
     from ndclab.nonlinear import ndcsim
     from ndclab.obrien2019 import voicecoil
+    from ndclab.obrien2019.paper import surrogate_gdndc
 
-    _, gd = _designs()
+    gd = surrogate_gdndc()[2]
     ndcsim.simulate(gd, voicecoil.Mechanism(), duration_s=0.01, d_rms=0.01, rng=0)
 
 
@@ -65,8 +56,9 @@ def _mechanism_alone() -> None:
 def _reference_loop() -> None:
     from ndclab.nonlinear import ndcref
     from ndclab.obrien2019 import voicecoil
+    from ndclab.obrien2019.paper import surrogate_gdndc
 
-    _, gd = _designs()
+    gd = surrogate_gdndc()[2]
     ndcref.reference_simulation(gd, voicecoil.Mechanism(), np.zeros(20))
 
 

@@ -21,8 +21,11 @@ from ndclab.nonlinear.loopfactors import (
     real_zero,
 )
 from ndclab.nonlinear.lti import minimal_realization, zpk_to_ss
+from ndclab.nonlinear.ndcdesign import GDNDC, design_gdndc, design_u3ndc
+from ndclab.obrien2019.voicecoil import surrogate_plant
 
-__all__ = ["NscDesign", "nyquist_stable_controller", "paper_sector", "surrogate_cas"]
+__all__ = ["NscDesign", "nyquist_stable_controller", "paper_sector", "surrogate_cas",
+           "surrogate_gdndc"]
 
 
 @dataclass(frozen=True)
@@ -222,3 +225,41 @@ def surrogate_cas(P: control.LTI, design: NscDesign | None = None, pole_hz: floa
                   [-2 * np.pi * d.zero_hz] + pair(pair_hz, pair_zeta)
                   + [-2 * np.pi * pole_hz], 1.0)
     return minimal_realization(C * W)
+
+
+def surrogate_gdndc(limit: float = 0.0055, B3: float = 0.2) -> tuple[control.StateSpace,
+                                                                      control.StateSpace, GDNDC]:
+    """Return Lab 13's surrogate loop: the plant P, the §6.4 C(s) and the GDNDC around them.
+
+    P is ``voicecoil.surrogate_plant()``, C ``nyquist_stable_controller(P)``, the GDNDC
+    ``design_gdndc(P, C, surrogate_cas(P), limit=limit, u3=design_u3ndc(..., B3=B3))``:
+    the one design that Lab 13 builds step by step, its answer key checks against, and the
+    kernel warm-up and the tests run.
+
+    Parameters
+    ----------
+    limit : float
+        Saturation limit of the B11 path (V), §6.6's 5.5 mV by default.
+    B3 : float
+        Actuator (software) limit of the U3 NDC (V).
+
+    Returns
+    -------
+    P : control.StateSpace
+        The surrogate voice-coil plant.
+    C : control.StateSpace
+        The Nyquist-stable controller.
+    gd : GDNDC
+        The gain-decreasing NDC.
+
+    Examples
+    --------
+    >>> P, C, gd = surrogate_gdndc()
+    >>> gd.m
+    1
+    """
+    P = surrogate_plant()
+    C = nyquist_stable_controller(P)
+    CAS = surrogate_cas(P)
+    u3 = design_u3ndc(P, C, CAS, B3=B3)
+    return P, C, design_gdndc(P, C, CAS, limit=limit, u3=u3)

@@ -24,34 +24,14 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ndclab.course.build.handouts import CHROMIUM_FLAGS as HEADLESS_FLAGS
+from ndclab.course.build.handouts import chromium_binary
+
 __all__ = ["CHROMIUM_FLAGS", "Chromium", "PageReport", "chromium_binary", "redirect_target",
            "serve"]
 
-CHROMIUM_FLAGS = (
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-dev-shm-usage",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--disable-default-apps",
-    "--disable-extensions",
-    "--no-first-run",
-    "--no-default-browser-check",
-    "--hide-scrollbars",
-    "--mute-audio",
-    "--window-size=1280,900",
-)
-
-
-def chromium_binary() -> str | None:
-    """Path of the Chromium executable: ``$NDCLAB_CHROMIUM``, Debian's binary, or ``chromium``."""
-    for candidate in (os.environ.get("NDCLAB_CHROMIUM"), "/usr/lib/chromium/chromium",
-                      "/usr/bin/chromium"):
-        if candidate and os.access(candidate, os.X_OK):
-            return candidate
-    return shutil.which("chromium")
+# one Chromium finder and one set of headless flags for the tests and the handouts
+CHROMIUM_FLAGS = (*HEADLESS_FLAGS, "--hide-scrollbars", "--window-size=1280,900")
 
 
 REDIRECT = re.compile(r"""<meta\s+http-equiv=["']?refresh["']?\s+content=["']\d+;\s*url=([^"']+)""",

@@ -14,7 +14,7 @@ import control
 import numpy as np
 
 from ndclab.course.answers import absolute, answer, rel
-from ndclab.nonlinear import absstab, descfcn, ndcdesign, ndcsim
+from ndclab.nonlinear import absstab, descfcn, ndcsim
 from ndclab.nonlinear.architectures import LinearLoop
 from ndclab.obrien2019 import paper, voicecoil
 
@@ -27,11 +27,7 @@ _EPS1, _ACT = 0.0055, 0.2
 @lru_cache(maxsize=1)
 def _designs() -> tuple[Any, Any, Any, Any]:
     """Return the lab's surrogate plant P, controller C, GDNDC and linear loop (section 1)."""
-    P = voicecoil.surrogate_plant()
-    C = paper.nyquist_stable_controller(P)
-    CAS = paper.surrogate_cas(P)
-    u3 = ndcdesign.design_u3ndc(P, C, CAS, B3=_ACT)
-    gd = ndcdesign.design_gdndc(P, C, CAS, limit=_EPS1, u3=u3)
+    P, C, gd = paper.surrogate_gdndc(limit=_EPS1, B3=_ACT)
     lin = LinearLoop(C, limits_u1=(_EPS1,), B3=_ACT)
     return P, C, gd, lin
 

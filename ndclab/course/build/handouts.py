@@ -26,13 +26,14 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-__all__ = ["PAGE_MM", "PRINT_FLAGS", "chromium_binary", "lab_pages", "main", "page_count",
-           "print_pdf", "write_handouts"]
+__all__ = ["CHROMIUM_FLAGS", "PAGE_MM", "PRINT_FLAGS", "chromium_binary", "lab_pages", "main",
+           "page_count", "print_pdf", "write_handouts"]
 
 #: Width and height of a handout page in mm: A4's width, Letter's height (fits both).
 PAGE_MM = (210.0, 279.4)
-#: Chromium command-line flags for printing a page offline.
-PRINT_FLAGS = (
+#: Chromium command-line flags of every headless use (the browser tests of the site too):
+#: no sandbox (CI runs as root), no network activity of its own, no first-run dialogs.
+CHROMIUM_FLAGS = (
     "--headless",
     "--no-sandbox",
     "--disable-gpu",
@@ -45,6 +46,10 @@ PRINT_FLAGS = (
     "--no-first-run",
     "--no-default-browser-check",
     "--mute-audio",
+)
+#: Chromium command-line flags for printing a page offline.
+PRINT_FLAGS = (
+    *CHROMIUM_FLAGS,
     "--no-pdf-header-footer",
     "--run-all-compositor-stages-before-draw",
     "--virtual-time-budget=30000",  # MathJax typesets before the page is printed
