@@ -11,8 +11,10 @@ parts:
         sections:
           - glob: course/reproduction/lab*
       - file: course/calibration
+      - file: course/coverage
   - caption: Theory
     chapters:
+      - file: theory/definitions
       - file: theory/sampled_data_rig
       - file: theory/absolute_stability
   - caption: Labs
@@ -32,6 +34,12 @@ parts:
       - file: labs/12_actuator_domains
       - file: labs/13_gain_decreasing_ndc
       - file: labs/14_plr_and_plrqc
+  - caption: Further experiments (§6.11i)
+    chapters:
+      - file: labs/15_digital_design
+      - file: labs/16_observer_lqg
+      - file: labs/17_feedforward_tracking
+      - file: labs/18_modes_and_robustness
   - caption: Reference
     chapters:
       - file: api/index

@@ -45,6 +45,7 @@ _NAMES = {
     "manual_plant": "ndclab.rig.ecp205",
     "khw_nominal": "ndclab.rig.ecp205",
     "check": "ndclab.course.check",  # the module itself
+    "use_style": "ndclab.rig.style",
 }
 
 __all__ = ["__version__", *_SUBPACKAGES, *_NAMES]
@@ -62,6 +63,7 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
     )
     from ndclab.rig.ecp205 import PlantParams, khw_nominal, manual_plant  # noqa: F401
     from ndclab.rig.run import Run, read_ecp_export  # noqa: F401
+    from ndclab.rig.style import use_style  # noqa: F401
     from ndclab.rig.trajectory import dwell, impulse, ramp, sine, step, sweep  # noqa: F401
 
 

@@ -20,7 +20,7 @@ from ndclab.course.exercises import CONTEXT_NAMES, exercises, is_exercise
 from ndclab.course.selftest import selftest
 
 LABS = Path(__file__).resolve().parents[1] / "labs"
-GRADED = sorted(p for p in LABS.glob("[0-9][0-9]_*.ipynb") if 1 <= int(p.name[:2]) <= 14)
+GRADED = sorted(p for p in LABS.glob("[0-9][0-9]_*.ipynb") if int(p.name[:2]) >= 1)
 _REPRO = re.compile(r"\bReproTable\(|\btab\.(add|claim|write)\(")
 
 

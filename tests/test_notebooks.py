@@ -15,7 +15,7 @@ from ndclab.course.coursemap import LABS
 
 ROOT = Path(__file__).resolve().parents[1]
 LAB_FILES = sorted((ROOT / "labs").glob("[0-9][0-9]_*.ipynb"))
-BUDGET_S = {n: (60.0 if n >= 11 else 30.0) for n in range(100)}  # STYLE.md / issue budgets
+BUDGET_S = {n: (60.0 if 11 <= n <= 14 else 30.0) for n in range(100)}  # STYLE.md / issue budgets
 
 ABS_PATH = re.compile(r"""['"](/(home|Users|tmp|root|mnt|work|opt|usr|etc|var)/|[A-Za-z]:\\)""")
 URL_FETCH = re.compile(
@@ -66,11 +66,17 @@ def test_no_absolute_paths_or_url_fetches(notebook):
         assert not URL_FETCH.search(cell.source), f"{path.name}: cell {i} fetches from the web"
 
 
+def _is_use_style(node: ast.stmt) -> bool:
+    return ast.unparse(node) == "ndl.use_style()"
+
+
 def test_first_code_cell_holds_imports_only(notebook):
+    """Imports, then the course style (``ndl.use_style()``), and nothing else."""
     path, nb = notebook
     tree = ast.parse(_code_cells(nb)[0].source)
-    assert tree.body and all(isinstance(n, (ast.Import, ast.ImportFrom)) for n in tree.body), (
-        f"{path.name}: the first code cell must hold imports only"
+    body = tree.body[:-1] if tree.body and _is_use_style(tree.body[-1]) else tree.body
+    assert body and all(isinstance(n, (ast.Import, ast.ImportFrom)) for n in body), (
+        f"{path.name}: the first code cell must hold imports only (and ndl.use_style())"
     )
 
 

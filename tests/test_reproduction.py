@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from ndclab.course.build import seedcheck
+from ndclab.course.coursemap import LABS as COURSE_LABS
 from ndclab.course.repro import COLUMNS, KINDS, STATUSES, ReproTable, classify
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -92,7 +93,9 @@ def test_reproduction_table_follows_the_rules(path):
 
 def test_every_source_lab_writes_its_table():
     written = {p.stem[3:5] for p in TABLES}
-    missing = sorted(n for n in LABS if n != "00" and n not in written)
+    # §6.11i (labs 15-18) suggests experiments and prints no number: a table is optional there
+    optional = {f"{lab.number:02d}" for lab in COURSE_LABS if "§6.11i" in lab.source}
+    missing = sorted(n for n in LABS if n != "00" and n not in written | optional)
     assert not missing, f"labs {missing} wrote no data/reproduction/labNN.csv"
 
 
@@ -134,6 +137,11 @@ def test_one_row_per_printed_number(path):
         seen[key] = r["quantity"]
 
 
+def _is_ecp(name: str) -> bool:
+    """Whether table ``labNN`` belongs to a lab of the ECP manual (else the paper)."""
+    return any(lab.number == int(name[3:5]) and lab.ecp for lab in COURSE_LABS)
+
+
 def _seed_texts():
     folder = seedcheck.seed_dir(ROOT)
     files = {k: folder / v for k, v in seedcheck.SEED_FILES.items()}
@@ -153,7 +161,7 @@ def test_printed_numbers_are_in_the_source_at_their_section(path):
     for r in csv.DictReader(path.open(encoding="utf-8")):
         if r["kind"] != "printed" or r["source_value"] == "":
             continue
-        if int(path.stem[3:5]) <= 10:
+        if _is_ecp(path.stem):
             start, end = seedcheck.section_span(seeds["ecp"], r["section"])
             text = seeds["ecp"][start:end]
         else:

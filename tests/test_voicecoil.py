@@ -334,5 +334,5 @@ def test_modulus_shape_errors():
         ident.modulus_shape(est, _exact_estimate(control.tf([1.0], [1.0]), f[:-1]))
     with pytest.raises(ValueError, match="fewer than two"):
         ident.modulus_shape(est, vc.surrogate_plant(), deficit_band=(16.5, 17.5))
-    with pytest.raises(ValueError, match="f_band"):
+    with pytest.raises(ValueError, match="slope_band"):
         ident.modulus_shape(est, vc.surrogate_plant(), slope_band=(50.0, 10.0))

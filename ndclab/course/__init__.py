@@ -12,12 +12,14 @@ from typing import TYPE_CHECKING
 
 from ndclab.lazy import lazy_attributes
 
-_SUBMODULES = ("check", "coursemap", "edition", "exercises", "myst", "repro", "workspace")
+_SUBMODULES = ("check", "coursemap", "diagrams", "edition", "exercises", "myst", "ndcfigures",
+               "repro", "workspace")
 
 #: name -> module that defines it
 _NAMES = {
     **{n: "ndclab.course.coursemap" for n in ("LABS", "SEMESTER", "Lab", "course_map_markdown",
                                               "course_table", "plot_course_map")},
+    **{n: "ndclab.course.diagrams" for n in ("Diagram",)},
     **{n: "ndclab.course.repro" for n in ("COLUMNS", "STATUSES", "Comparison", "ReproTable",
                                           "classify", "reproduction_dir")},
     **{n: "ndclab.course.workspace" for n in ("design_plant", "save_identified", "work_dir")},
@@ -29,9 +31,11 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
     from ndclab.course import (  # noqa: F401
         check,
         coursemap,
+        diagrams,
         edition,
         exercises,
         myst,
+        ndcfigures,
         repro,
         workspace,
     )
@@ -43,6 +47,7 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
         course_table,
         plot_course_map,
     )
+    from ndclab.course.diagrams import Diagram  # noqa: F401
     from ndclab.course.repro import (  # noqa: F401
         COLUMNS,
         STATUSES,

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
+from ndclab.course import _checks
 from ndclab.linear import design, statefb
 from ndclab.linear.analysis import loop_margins
 from ndclab.linear.measure import oscillation_onset
@@ -177,6 +178,8 @@ def drive_models(base: Imperfections | None = None) -> list[DriveModel]:
         a current limit at §6.9i's "linear DAC range of ±5 V" (5 V x 0.70 N·m/V), and that
         limit with back-EMF, the no-load speed calibrated on Ans. B's 200 ms.
     """
+    if base is not None and not isinstance(base, Imperfections):
+        raise TypeError(f"base must be an Imperfections or None, got {type(base).__name__}")
     base = Imperfections() if base is None else base
 
     def limit(t_nm, w0=None):
@@ -216,6 +219,9 @@ def study(models: list[DriveModel] | None = None) -> list[dict[str, str]]:
         One row per (model, observation): model, mechanism, parameters, calibrated_on, role
         (``calibrated`` or ``predicted``), where, quantity, unit, manual, rig, rel_diff.
     """
+    if models is not None and (not isinstance(models, list | tuple)
+                               or not all(isinstance(m, DriveModel) for m in models)):
+        raise TypeError(f"models must be a list of DriveModel or None, got {models!r}"[:120])
     models = drive_models() if models is None else models
     rows = []
     for m in models:
@@ -234,6 +240,13 @@ def study(models: list[DriveModel] | None = None) -> list[dict[str, str]]:
     return rows
 
 
+def _check_rows(rows: object) -> None:
+    if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+        raise TypeError(f"rows must be a list of dict, got {rows!r}"[:120])
+    if not rows:
+        raise ValueError("rows=[] must hold at least one row")
+
+
 def write_csv(rows: list[dict[str, str]], path: Path) -> Path:
     """Write the rows of :func:`study` as CSV.
 
@@ -249,6 +262,8 @@ def write_csv(rows: list[dict[str, str]], path: Path) -> Path:
     pathlib.Path
         `path`.
     """
+    _check_rows(rows)
+    _checks.path(path, "path")
     with Path(path).open("w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
         w.writeheader()
@@ -290,7 +305,11 @@ def lag_for_gain_margin(target_db: float = 14.0) -> dict[str, float]:
         ``pd10_stable`` (1.0 if the 10 Hz PD loop at the servo period is still stable with
         that lag, else 0.0).
     """
-    lag = brentq(lambda t: _gm_db(t) - target_db, 0.0, 0.1, xtol=1e-5)
+    _checks.real(target_db, "target_db", "positive")
+    try:
+        lag = brentq(lambda t: _gm_db(t) - target_db, 0.0, 0.1, xtol=1e-5)
+    except ValueError:  # no sign change on the bracket
+        raise ValueError(f"{target_db=} is no gain margin of a lag of 0-100 ms") from None
     p1 = ecp205.manual_plant(1)
     g = design.pd_gains(10.0, 1.0, p1.J1, p1.khw)
     radius = sampled_loop_radius(p1, PID(kp=g.kp, kd=g.kd, derivative="return"), 0.000884,
@@ -375,6 +394,7 @@ def calibration_markdown(rows: list[dict[str, str]]) -> str:
     str
         Markdown: what is calibrated on what, and every prediction against the manual.
     """
+    _check_rows(rows)
     lines = [
         "# Calibration of the virtual apparatus", "",
         "One physical truth per unit: the virtual Model 205 is a set of parts (disks, "

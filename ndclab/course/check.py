@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.course import _checks
 from ndclab.course.answers import entry, factor, judge, rel
 from ndclab.linear import design, statefb
 from ndclab.rig import Rig
@@ -97,6 +98,7 @@ def _relative(name: str, value: object, ref: float, rtol: float, hint: str) -> C
 
 
 def _params(unit: int | None, config: int, inertia: str = "nominal") -> PlantParams:
+    _checks.unit(unit)
     return Rig(config=config, inertia=inertia, unit=unit).params
 
 
@@ -202,6 +204,8 @@ def pd_gains(kp: float, kd: float, *, wn_hz: float, zeta: float, unit: int | Non
     PASS  kp: within 5 %
     PASS  kd: within 5 %
     """
+    _checks.real(wn_hz, "wn_hz", "positive")
+    _checks.real(zeta, "zeta", "non-negative")
     p = _params(unit, 1, inertia)
     ref = design.pd_gains(wn_hz, zeta, J=p.J1, khw=p.khw)
     hint = "kp khw is a spring and kd khw a damper: wn^2 = kp khw / J, 2 zeta wn = kd khw / J."
@@ -245,7 +249,8 @@ def lqr_gain(K: ArrayLike, *, r: float = 1.0, Q: ArrayLike | None = None,
     >>> print(lqr_gain([0.717, 0.0294, 0.283, 0.0847], r=1.0))
     PASS  K: within 2 % (vector norm)
     """
-    Q = np.diag([0.0, 0.0, 1.0, 0.0]) if Q is None else np.asarray(Q, dtype=float)
+    _checks.real(r, "r", "positive")
+    Q = np.diag([0.0, 0.0, 1.0, 0.0]) if Q is None else _checks.array(Q, "Q")
     ref = statefb.lqr_family(_params(unit, 2), Q, [r]).gains[0]
     ok, message = judge("K", K, ref, rel(TOLERANCES["lqr"], shape=(4,)))
     return CheckReport((CheckResult("K", ok, "ok" if ok else message, "2 % (vector norm)",
@@ -291,8 +296,8 @@ def notch_zeros(zeros_rad_s: ArrayLike, *, Kv: float = 0.01,
         z = None
     if z is None or z.shape != (2,) or not np.all(np.isfinite(z)):
         return CheckReport((CheckResult(
-            "notch zeros", False, "must be one complex-conjugate pair of finite numbers "
-            f"(rad/s), got {zeros_rad_s!r}"[:150], "3 % of the root magnitude", hint),))
+            "notch zeros", False, "zeros_rad_s must be one complex-conjugate pair of finite "
+            f"numbers (rad/s), got {zeros_rad_s!r}"[:150], "3 % of the root magnitude", hint),))
     ref = np.sort_complex(design.rate_feedback_notch(_params(unit, 2), Kv=Kv).lightly_damped)
     err = np.max(np.abs(z - ref)) / np.abs(ref[0])
     tol = TOLERANCES["notch"]
@@ -332,13 +337,15 @@ def ndc_thresholds(limits: ArrayLike, *, eps1: float = 0.04,
     >>> print(ndc_thresholds([0.014, 0.012, 0.005, 0.003]))
     PASS  thresholds: within the rules of Eq. (13)
     """
+    _checks.real(eps1, "eps1", "positive")
+    _checks.real(actuator_limit, "actuator_limit", "positive")
     try:
         u = np.asarray(limits, dtype=float).ravel()
     except (TypeError, ValueError):
         u = np.array([np.nan])
     if u.size == 0 or not np.all(np.isfinite(u)):
         return CheckReport((CheckResult(
-            "thresholds", False, "must be one or more finite numbers (V), got "
+            "thresholds", False, "limits must be one or more finite numbers (V), got "
             f"{limits!r}"[:150], "the rules of Eq. (13)", "give u11 > u12 > ... > 0 in volts"),))
     problems = []
     if np.any(u <= 0):
@@ -382,6 +389,8 @@ def ndc_domain(domain: float, *, limit: float, kmin: float) -> CheckReport:
     >>> print(ndc_domain(0.0061, limit=0.0055, kmin=0.9))
     PASS  domain: within 2 %
     """
+    _checks.real(limit, "limit")
+    _checks.real(kmin, "kmin")
     if not (limit > 0 and 0 < kmin <= 1):
         raise ValueError(f"{limit=} must be positive and {kmin=} in (0, 1]")
     return CheckReport((_relative(
@@ -417,7 +426,12 @@ def exercise(exercise_id: str, *, unit: int | None = None, **answers: Any) -> Ch
     TypeError
         If an answer name is not one of the exercise's.
     """
-    ex = entry(exercise_id)
+    _checks.text(exercise_id, "exercise_id")
+    _checks.unit(unit)
+    try:
+        ex = entry(exercise_id)
+    except ValueError:
+        raise ValueError(f"{exercise_id=} is not a known exercise") from None
     unknown = sorted(set(answers) - set(ex.tolerances))
     if unknown:
         raise TypeError(f"exercise {exercise_id} has no answer {unknown}; its answers are "

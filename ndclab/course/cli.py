@@ -30,7 +30,19 @@ def unit_for(student: str) -> int:
     >>> unit_for("ada") == unit_for("ada"), 1000 <= unit_for("ada") <= 9999
     (True, True)
     """
+    if not isinstance(student, str):
+        raise TypeError(f"student={student!r} must be a str")
     return 1000 + zlib.crc32(student.encode("utf-8")) % 9000
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an int") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive int")
+    return value
 
 
 def _roster_units(path: str) -> dict[str, int | None]:
@@ -172,18 +184,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--roster", required=True)
     p.add_argument("--out", required=True, help="grades CSV (feedback next to it)")
     p.add_argument("--labs", default=str(_LABS), help="instructor notebooks (answer key)")
-    p.add_argument("--timeout", type=int, default=120, help="per-cell time limit, s")
-    p.add_argument("--mem-mb", type=int, default=4096, help="kernel memory limit, MiB")
-    p.add_argument("--cpu-s", type=int, default=600, help="kernel CPU-time limit, s")
+    p.add_argument("--timeout", type=_positive_int, default=120, help="per-cell time limit, s")
+    p.add_argument("--mem-mb", type=_positive_int, default=4096, help="kernel memory limit, MiB")
+    p.add_argument("--cpu-s", type=_positive_int, default=600, help="kernel CPU-time limit, s")
     p.set_defaults(run=_cmd_grade)
     p = sub.add_parser("warm", help="compile the simulation kernels once (numba's disk cache)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=_cmd_warm)
     args = parser.parse_args(argv)
-    from ndclab.course.edition import EditionError
-
     try:
         return args.run(args)
-    except (EditionError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError) as exc:  # EditionError, a bad roster or folder
         print(f"python -m ndclab {args.command}: {exc}", file=sys.stderr)
         return 2

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ndclab.course import _checks
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
@@ -37,6 +39,28 @@ class Lab:
     source: str
     requires: tuple[int, ...] = ()
     needs: str = ""
+
+    def __post_init__(self):
+        _checks.integer(self.number, "number", 0)
+        for name in ("slug", "title", "source", "needs"):
+            _checks.text(getattr(self, name), name)
+        if not isinstance(self.requires, tuple):
+            raise TypeError(f"requires={self.requires!r} must be a tuple of lab numbers")
+        for r in self.requires:
+            if _checks.integer(r, "requires item", 0) >= self.number:
+                raise ValueError(f"requires={self.requires!r}: lab {self.number} can build "
+                                 "on earlier labs only")
+
+    @property
+    def ecp(self) -> bool:
+        """True for a lab of the ECP manual (its `source` is the supplement), False for the paper.
+
+        Returns
+        -------
+        bool
+            Whether the lab's spec is the ECP Model 205 supplement.
+        """
+        return self.source.startswith(_ECP)
 
 
 _ECP = "ECP Model 205 supplement"
@@ -79,6 +103,16 @@ LABS: tuple[Lab, ...] = (
     Lab(14, "14_plr_and_plrqc", "Parallel loop recovery and quiescent compensation",
         f"{_NDC} §4.2–4.4, §6.7–6.8", (13,),
         needs='the gain-decreasing NDC and the circle criterion (13)'),
+    Lab(15, "15_digital_design", "Direct digital design", f"{_ECP} §6.11i 2(a-c)", (2, 6, 8),
+        needs='PD and pole-placement designs (02, 06); the sampling limits of 08'),
+    Lab(16, "16_observer_lqg", "Observers and LQG", f"{_ECP} §6.11i 6", (7, 8),
+        needs='the LQR design (07); encoder quantization as noise (08)'),
+    Lab(17, "17_feedforward_tracking", "Feedforward and trajectory tracking",
+        f"{_ECP} §6.11i 5(a-b)", (2, 3),
+        needs='rigid-body PD/PID (02); tracking under disturbance (03)'),
+    Lab(18, "18_modes_and_robustness", "Mode shapes and robustness to the unit spread",
+        f"{_ECP} §6.11i 1(a,e,h), 3(a-c)", (1, 7, 9),
+        needs='the identified plants (01); the LQR (07); inertia sensitivity (09)'),
 )
 
 
@@ -92,7 +126,14 @@ SEMESTER: tuple[tuple[str, tuple[int, ...], str], ...] = (
     ("9", (9, 10), "robustness to inertia changes and output disturbances"),
     ("10-11", (11, 12), "high-performance (Nyquist-stable) loops and imperfect actuators"),
     ("12-14", (13, 14), "nonlinear dynamic compensation and absolute stability"),
+    ("projects", (15, 16, 17, 18),
+     "further experiments of §6.11i: digital design, LQG, feedforward, modes and robustness"),
 )
+
+
+def _check_labs(labs: object) -> None:
+    if not isinstance(labs, tuple | list) or not all(isinstance(x, Lab) for x in labs):
+        raise TypeError(f"labs must be a tuple of Lab, got {type(labs).__name__}")
 
 
 def course_map_markdown(labs: tuple[Lab, ...] = LABS, image: str | None = None) -> str:
@@ -114,10 +155,15 @@ def course_map_markdown(labs: tuple[Lab, ...] = LABS, image: str | None = None) 
     str
         The Markdown page, ending with a newline.
     """
+    _check_labs(labs)
+    if image is not None:
+        _checks.text(image, "image")
     lines = ["# Map of the course", "",
              "Each lab lists the labs it builds on and what it takes from them. Labs 01-10 "
              "follow the ECP Model 205 manual; labs 11-14 follow O'Brien & O'Brien (2019) on a "
-             "surrogate plant rebuilt from the paper's text.", ""]
+             "surrogate plant rebuilt from the paper's text; labs 15-18 are the manual's "
+             "suggestions for further experiments (§6.11i), for projects or an advanced course.",
+             ""]
     if image:
         lines += [f"![Dependencies between the labs]({image})", ""]
     lines += ["| lab | title | source | builds on | needs |", "|---|---|---|---|---|"]
@@ -149,6 +195,7 @@ def course_table(labs: tuple[Lab, ...] = LABS) -> str:
     >>> print(course_table().splitlines()[1][:30])
     00   A tour of the virtual lab
     """
+    _check_labs(labs)
     rows = [f"{'Lab':<5}{'Title':<52}{'Source':<44}{'Builds on'}"]
     for lab in labs:
         req = ", ".join(f"{r:02d}" for r in lab.requires) or "-"
@@ -174,11 +221,12 @@ def plot_course_map(labs: tuple[Lab, ...] = LABS, ax: Axes | None = None) -> Axe
     matplotlib.axes.Axes
         The Axes drawn on.
     """
+    _check_labs(labs)
     import matplotlib.pyplot as plt
 
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 3))
-    pos = {lab.number: (lab.number, 1.0 if lab.number <= 10 else 0.0) for lab in labs}
+    pos = {lab.number: (lab.number, 1.0 if lab.ecp else 0.0) for lab in labs}
     for lab in labs:
         for req in lab.requires:
             if req in pos:

@@ -17,6 +17,7 @@ from pathlib import Path
 import nbformat
 from nbformat import NotebookNode
 
+from ndclab.course import _checks
 from ndclab.course.exercises import UNIT_LINE, is_exercise, parse_exercise, student_source
 from ndclab.course.myst import equation_numbers, to_jupyter_markdown
 
@@ -60,6 +61,8 @@ def is_solution(cell: NotebookNode | dict) -> bool:
     bool
         Whether the cell has the ``solution`` tag.
     """
+    if not isinstance(cell, dict):
+        raise TypeError(f"cell must be a notebook cell (a dict), got {type(cell).__name__}")
     return SOLUTION_TAG in cell.get("metadata", {}).get("tags", [])
 
 
@@ -135,6 +138,7 @@ def instructor_edition(nb: NotebookNode) -> NotebookNode:
     >>> out.cells[1].metadata["tags"]
     ['solution', 'hide-cell']
     """
+    _checks.notebook(nb)
     out = copy.deepcopy(nb)
     if _edition_of(out) == "instructor":
         return out
@@ -217,8 +221,12 @@ def student_edition(nb: NotebookNode, *, unit: int | None = None,
     >>> student_edition(nb).cells[0].source
     '# Your code for the question above.\n'
     """
-    if unit is not None and (isinstance(unit, bool) or not isinstance(unit, int)):
-        raise EditionError(f"unit={unit!r} must be an int or None")
+    _checks.notebook(nb)
+    if unit is not None and (isinstance(unit, bool) or not isinstance(unit, int) or unit < 0):
+        raise EditionError(f"unit={unit!r} must be a non-negative int or None")
+    if lab is not None:
+        _checks.integer(lab, "lab", 0)
+    _checks.flag(book, "book")
     if _edition_of(nb) is not None:
         raise EditionError(f"this notebook is already a {_edition_of(nb)} edition; "
                            "make editions from the instructor notebooks in labs/")
@@ -282,6 +290,10 @@ def solution_texts(nb: NotebookNode, *, min_chars: int = 25,
     list of str
         The distinctive solution lines (stripped).
     """
+    _checks.notebook(nb)
+    _checks.integer(min_chars, "min_chars", 0)
+    if shared is not None and not isinstance(shared, set | frozenset):
+        raise TypeError(f"shared={shared!r} must be a set of lines or None")
     shared = set(shared or ()) | {ln.strip() for cell in nb.cells
                                   if not is_solution(cell) and not is_exercise(cell)
                                   for ln in cell.source.splitlines()}
@@ -329,6 +341,8 @@ def namespace_equations(nb: NotebookNode, prefix: str) -> NotebookNode:
     >>> namespace_equations(nb, "01").cells[0].source
     '$$ k $$ (eq-01-khw) see {eq}`eq-01-khw`'
     """
+    _checks.notebook(nb)
+    _checks.text(prefix, "prefix", blank_ok=False)
     out = copy.deepcopy(nb)
     for cell in out.cells:
         if cell.cell_type == "markdown":
@@ -342,10 +356,10 @@ def namespace_equations(nb: NotebookNode, prefix: str) -> NotebookNode:
 def _check_folders(src: Path, out: Path, force: bool) -> None:
     s, o = Path(os.path.realpath(src)), Path(os.path.realpath(out))
     if o == s or s in o.parents or o in s.parents:
-        raise EditionError(f"output folder {str(out)!r} is, contains or lies inside the input "
-                           f"folder {str(src)!r}; choose a separate folder")
+        raise EditionError(f"output folder out_dir={str(out)!r} is, contains or lies inside the "
+                           f"input folder src_dir={str(src)!r}; choose a separate folder")
     if o.exists() and not o.is_dir():
-        raise EditionError(f"output {str(out)!r} exists and is not a folder")
+        raise EditionError(f"output out_dir={str(out)!r} exists and is not a folder")
     if o.is_dir() and any(o.glob("*.ipynb")) and not force:
         raise EditionError(f"output folder {str(out)!r} already holds notebooks; pass "
                            "--force (force=True) to overwrite them")
@@ -395,7 +409,9 @@ def write_edition(src_dir: str | Path, out_dir: str | Path, edition: str, *,
     """
     if edition not in ("instructor", "student"):
         raise ValueError(f"{edition=} must be one of ['instructor', 'student']")
-    src_dir, out_dir = Path(src_dir), Path(out_dir)
+    src_dir, out_dir = _checks.path(src_dir, "src_dir"), _checks.path(out_dir, "out_dir")
+    for name, val in (("force", force), ("keep_existing", keep_existing), ("book", book)):
+        _checks.flag(val, name)
     if not src_dir.is_dir():
         raise EditionError(f"{str(src_dir)=} is not a folder")
     _check_folders(src_dir, out_dir, force or keep_existing)

@@ -22,6 +22,8 @@ import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ndclab.course import _checks
+
 if TYPE_CHECKING:
     from nbformat import NotebookNode
 
@@ -80,6 +82,8 @@ def is_exercise(cell: dict) -> bool:
     bool
         Whether the cell has the ``exercise`` tag.
     """
+    if not isinstance(cell, dict):
+        raise TypeError(f"cell must be a notebook cell (a dict), got {type(cell).__name__}")
     return cell.get("cell_type") == "code" and \
         EXERCISE_TAG in cell.get("metadata", {}).get("tags", [])
 
@@ -121,16 +125,18 @@ def parse_exercise(source: str, index: int = 0) -> Exercise:
     >>> ex.id, ex.answers
     ('2.1', ('kp', 'kd'))
     """
+    _checks.text(source, "source")
+    _checks.integer(index, "index", 0)
     lines = source.splitlines()
     m = _ID.match(lines[0].strip()) if lines else None
     if m is None:
-        raise ValueError(f"exercise cell {index} must start with '# Exercise N.n: ...', "
-                         f"got {lines[:1]!r}")
+        raise ValueError(f"source of exercise cell {index} must start with "
+                         f"'# Exercise N.n: ...', got {lines[:1]!r}")
     try:
         b, e = lines.index(BEGIN), lines.index(END)
     except ValueError:
-        raise ValueError(f"exercise {m.group('id')} needs the lines {BEGIN!r} and {END!r}") \
-            from None
+        raise ValueError(f"source of exercise {m.group('id')} needs the lines {BEGIN!r} and "
+                         f"{END!r}") from None
     tree = ast.parse(source)
     last = tree.body[-1] if tree.body else None
     if not isinstance(last, ast.Expr) or not isinstance(last.value, ast.Call) \
@@ -162,6 +168,7 @@ def exercises(nb: NotebookNode) -> list[Exercise]:
     ValueError
         If two exercises share an id (see also :func:`parse_exercise`).
     """
+    _checks.notebook(nb)
     out = [parse_exercise(c.source, i) for i, c in enumerate(nb.cells) if is_exercise(c)]
     ids = [x.id for x in out]
     dup = sorted({i for i in ids if ids.count(i) > 1})

@@ -26,6 +26,7 @@ from typing import Any
 
 import nbformat
 
+from ndclab.course import _checks
 from ndclab.course.exercises import UNIT_LINE, Exercise, exercises, is_exercise
 
 __all__ = ["GradeRow", "MARK", "answer_key", "check_values", "export_answers",
@@ -83,22 +84,28 @@ def read_roster(path: str | Path) -> dict[str, int | None]:
     ValueError
         On a missing column, a duplicate student or a unit that is not an integer.
     """
+    path = _checks.path(path, "path")
+    if not path.is_file():
+        raise FileNotFoundError(f"roster path={str(path)!r} is not a file")
     rows: dict[str, int | None] = {}
     with open(path, newline="", encoding="utf-8-sig") as f:
         reader = csv.DictReader(f)
         if reader.fieldnames is None or "student" not in reader.fieldnames:
-            raise ValueError(f"roster {str(path)!r} needs a header with a 'student' column")
+            raise ValueError(f"roster path={str(path)!r} needs a header with a 'student' "
+                             "column")
         for i, row in enumerate(reader, start=2):
             student = (row.get("student") or "").strip()
             if not student:
                 continue
             if student in rows:
-                raise ValueError(f"roster line {i}: student {student!r} appears twice")
+                raise ValueError(f"roster path={str(path)!r} line {i}: student {student!r} "
+                                 "appears twice")
             raw = (row.get("unit") or "").strip()
             try:
                 rows[student] = int(raw) if raw else None
             except ValueError:
-                raise ValueError(f"roster line {i}: unit={raw!r} is not an integer") from None
+                raise ValueError(f"roster path={str(path)!r} line {i}: unit={raw!r} is not an "
+                                 "integer") from None
     return rows
 
 
@@ -115,6 +122,9 @@ def answer_key(labs_dir: str | Path) -> dict[str, list[Exercise]]:
     dict
         ``{"02": [Exercise, ...], ...}``.
     """
+    labs_dir = _checks.path(labs_dir, "labs_dir")
+    if not labs_dir.is_dir():
+        raise FileNotFoundError(f"labs_dir={str(labs_dir)!r} is not a folder")
     key = {}
     for p in sorted(Path(labs_dir).glob("[0-9][0-9]_*.ipynb")):
         key[p.name[:2]] = exercises(nbformat.read(p, as_version=4))
@@ -136,6 +146,8 @@ def set_unit_line(nb: nbformat.NotebookNode, unit: int | None) -> nbformat.Noteb
     nbformat.NotebookNode
         The copy; a first code cell ``UNIT = unit`` is inserted if no cell has the line.
     """
+    _checks.notebook(nb)
+    _checks.unit(unit)
     out = copy.deepcopy(nb)
     for cell in out.cells:
         if cell.cell_type == "code" and UNIT_LINE.search(cell.source):
@@ -164,6 +176,8 @@ def export_answers(values: dict[str, Any]) -> str:
     >>> export_answers({"kp": 0.1, "K": [1, 2], "x": None, "s": "pass", "b": True})
     '{"kp": 0.1, "K": [1.0, 2.0], "x": null, "s": "pass", "b": {"__type__": "bool"}}'
     """
+    if not isinstance(values, dict):
+        raise TypeError(f"values must be a dict {{name: value}}, got {type(values).__name__}")
     import numpy as np
 
     def one(v):
@@ -216,6 +230,11 @@ def check_values(ex: Exercise, values: dict[str, Any], unit: int | None) -> tupl
     tuple of str
         ``(verdict, feedback)``: verdict ``"pass"``, ``"fail"`` or ``"missing"``.
     """
+    if not isinstance(ex, Exercise):
+        raise TypeError(f"ex must be an Exercise, got {type(ex).__name__}")
+    if not isinstance(values, dict):
+        raise TypeError(f"values must be a dict {{name: value}}, got {type(values).__name__}")
+    _checks.unit(unit)
     import numpy as np
 
     import ndclab
@@ -279,6 +298,10 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
         ``({exercise id: {name: value}}, problem)``; `problem` is "" when the notebook ran
         to its end.
     """
+    _checks.notebook(nb)
+    _checks.unit(unit)
+    for name, val in (("timeout_s", timeout_s), ("mem_mb", mem_mb), ("cpu_s", cpu_s)):
+        _checks.integer(val, name, 1)
     from jupyter_client import AsyncKernelManager
     from jupyter_client.kernelspec import KernelSpecManager
     from jupyter_core.utils import run_sync
@@ -368,6 +391,11 @@ def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, li
     list of GradeRow
         One row per exercise of the lab; one ``"-"`` row when the notebook cannot be run.
     """
+    path = _checks.path(path, "path")
+    _checks.text(student, "student", blank_ok=False)
+    _checks.unit(unit)
+    if not isinstance(key, dict):
+        raise TypeError(f"key must be a dict (answer_key), got {type(key).__name__}")
     m = _LAB_FILE.match(path.name)
     lab = m.group("lab") if m else "??"
     if lab not in key:
@@ -417,6 +445,17 @@ def grade_submissions(submissions: str | Path, roster: dict[str, int | None],
     list of GradeRow
         All rows, student by student; a student without a folder gets one ``"-"`` row.
     """
+    base = _checks.path(submissions, "submissions")
+    if not base.is_dir():
+        raise (ValueError if base.exists() else FileNotFoundError)(
+            f"submissions={str(submissions)!r} is not a folder")
+    if not isinstance(roster, dict):
+        raise TypeError(f"roster must be a dict {{student: unit}}, got {type(roster).__name__}")
+    for student, unit in roster.items():
+        _checks.text(student, "roster key")
+        _checks.unit(unit, f"roster[{student!r}]")
+    if not isinstance(key, dict):
+        raise TypeError(f"key must be a dict (answer_key), got {type(key).__name__}")
     from tqdm.auto import tqdm
     rows = []
     base = Path(submissions)
@@ -473,6 +512,11 @@ def write_grades(rows: list[GradeRow], out: str | Path,
         Folder for ``<student>.md`` feedback files (default: next to `out`,
         ``<out stem>_feedback/``).
     """
+    if not isinstance(rows, list | tuple) or not all(isinstance(r, GradeRow) for r in rows):
+        raise TypeError(f"rows must be a list of GradeRow, got {type(rows).__name__}")
+    _checks.path(out, "out")
+    if feedback_dir is not None:
+        _checks.path(feedback_dir, "feedback_dir")
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     cols = ["student", "unit", "lab", "exercise", "verdict", "feedback"]

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ndclab.course import _checks
+
 if TYPE_CHECKING:
     import ipywidgets
     from matplotlib.axes import Axes
@@ -99,6 +101,21 @@ class LivePanel:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
+        for name, fn in (("simulate", simulate), ("build", build)):
+            if not callable(fn):
+                raise TypeError(f"{name}={fn!r} must be callable")
+        if not isinstance(sliders, Mapping):
+            raise TypeError(f"sliders={sliders!r} must be a mapping {{name: ipywidgets slider}}")
+        if not sliders or not all(isinstance(s, w.ValueWidget) for s in sliders.values()):
+            raise (ValueError if not sliders else TypeError)(
+                f"sliders={dict(sliders)!r} must map names to ipywidgets sliders")
+        if not isinstance(figsize, tuple | list):
+            raise TypeError(f"{figsize=} must be (width, height) in inches")
+        if len(figsize) != 2:
+            raise ValueError(f"{figsize=} must be (width, height) in inches")
+        for v in figsize:
+            _checks.real(v, "figsize item", "positive")
+        _checks.real(dpi, "dpi", "positive")
         self.simulate = simulate
         self.sliders = dict(sliders)
         self.figure: Figure = Figure(figsize=figsize, dpi=dpi, layout="none")

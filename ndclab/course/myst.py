@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import re
 
+from ndclab.course import _checks
+
 __all__ = ["MYST_ONLY", "equation_numbers", "myst_leftovers", "to_jupyter_markdown"]
 
 #: Patterns of MyST syntax that plain Jupyter shows as raw text.
@@ -46,6 +48,11 @@ def equation_numbers(sources: list[str], lab: int) -> dict[str, str]:
     >>> equation_numbers(["$$ a $$ (eq-a) and $$ b $$ (eq-b)"], 2)
     {'eq-a': '(2.1)', 'eq-b': '(2.2)'}
     """
+    if isinstance(sources, str) or not isinstance(sources, list | tuple):
+        raise TypeError(f"sources must be a list of markdown sources, got {type(sources).__name__}")
+    for src in sources:
+        _checks.text(src, "sources item")
+    _checks.integer(lab, "lab", 0)
     out: dict[str, str] = {}
     for src in sources:
         for m in _EQ_DEF.finditer(src):
@@ -96,6 +103,9 @@ def to_jupyter_markdown(source: str, numbers: dict[str, str]) -> str:
     >
     > Read me.
     """
+    _checks.text(source, "source")
+    if not isinstance(numbers, dict):
+        raise TypeError(f"numbers must be a dict {{label: number}}, got {type(numbers).__name__}")
     def eq_def(m: re.Match) -> str:
         tag = numbers.get(m.group("label"), "").strip("()")
         body = m.group("body").rstrip()
@@ -130,4 +140,5 @@ def myst_leftovers(source: str) -> list[str]:
     >>> myst_leftovers("see {eq}`eq-a`")
     ['{eq}`']
     """
+    _checks.text(source, "source")
     return [m.group(0) for pat in MYST_ONLY for m in pat.finditer(source)]

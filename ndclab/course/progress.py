@@ -56,6 +56,15 @@ def progress(iterable: Iterable[T], desc: str, *, total: int | None = None,
     >>> list(progress(range(3), "counting"))  # the bar goes to stderr
     [0, 1, 2]
     """
+    if not isinstance(iterable, Iterable):
+        raise TypeError(f"iterable={iterable!r} must be iterable")
+    if not isinstance(desc, str):
+        raise TypeError(f"desc={desc!r} must be a str")
+    if total is not None:
+        if isinstance(total, bool) or not isinstance(total, int):
+            raise TypeError(f"total={total!r} must be an int or None")
+        if total < 0:
+            raise ValueError(f"{total=} must be non-negative")
     if not progress_enabled():
         return iter(iterable)
     from tqdm.auto import tqdm

@@ -20,7 +20,9 @@ from typing import Any
 import nbformat
 import numpy as np
 
+from ndclab.course import _checks
 from ndclab.course.answers import entry
+from ndclab.course.coursemap import LABS
 from ndclab.course.edition import student_edition
 from ndclab.course.exercises import Exercise, exercises, is_exercise
 from ndclab.course.grading import check_values, run_submission
@@ -44,6 +46,8 @@ def inject_solutions(student: nbformat.NotebookNode,
     nbformat.NotebookNode
         The student edition, each exercise cell holding the instructor's source.
     """
+    _checks.notebook(student, "student")
+    _checks.notebook(instructor, "instructor")
     sources = {ex.id: instructor.cells[ex.index].source for ex in exercises(instructor)}
     out = copy.deepcopy(student)
     for cell in out.cells:
@@ -122,7 +126,8 @@ def selftest(lab: str | Path, unit: int | None, *,
     lab = Path(lab)
     number = int(lab.name[:2])
     first = sorted(lab.parent.glob("01_*.ipynb"))
-    if 2 <= number <= 10 and unit is not None and first and workdir is None:
+    ecp = any(lab_.number == number and lab_.ecp for lab_ in LABS)
+    if number >= 2 and ecp and unit is not None and first and workdir is None:
         # the student's chain: Labs 02-10 design from the model Lab 01 identified on the unit
         with tempfile.TemporaryDirectory(prefix="ndclab-selftest-") as tmp:
             selftest(first[0], unit, workdir=Path(tmp))

@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ndclab.course import _checks
 from ndclab.course.livepanel import LivePanel
 from ndclab.linear.design import pd_natural_frequency, rate_feedback_notch
 from ndclab.rig import Rig
@@ -106,6 +106,11 @@ class _StepMagnitude:
         _rescale(self.axes)
 
 
+def _check_rig(rig: object) -> None:
+    if rig is not None and not isinstance(rig, Rig):
+        raise TypeError(f"rig must be a Rig or None, got {type(rig).__name__}")
+
+
 def pd_step_and_sweep(kp: float, kd: float, *, rig: Rig | None = None,
                       amplitude: float = 500.0,
                       ) -> tuple[Run, np.ndarray, np.ndarray, tuple[float, float]]:
@@ -141,10 +146,9 @@ def pd_step_and_sweep(kp: float, kd: float, *, rig: Rig | None = None,
     ValueError
         If `kp` is not positive and finite or `kd` not non-negative and finite.
     """
-    if not (math.isfinite(kp) and kp > 0):
-        raise ValueError(f"{kp=} must be positive and finite")
-    if not (math.isfinite(kd) and kd >= 0):
-        raise ValueError(f"{kd=} must be non-negative and finite")
+    _checks.real(kp, "kp", "positive")
+    _checks.real(kd, "kd", "non-negative")
+    _check_rig(rig)
     rig = Rig(config=1) if rig is None else rig
     run = rig.run(PID(kp=kp, kd=kd), step(amplitude, dwell_s=1.5, repetitions=1))
     p = rig.params
@@ -243,8 +247,9 @@ def notch_step_and_loop(Kv: float = 0.01, notch_hz: float = 10.0, kp: float = 0.
     """
     import control
 
-    if not (math.isfinite(kp) and kp > 0):
-        raise ValueError(f"{kp=} must be positive and finite")
+    for name, val in (("Kv", Kv), ("notch_hz", notch_hz), ("kp", kp)):
+        _checks.real(val, name, "positive")
+    _check_rig(rig)
     rig = Rig(config=2) if rig is None else rig
     d = rate_feedback_notch(rig.params, Kv=Kv, notch_hz=(notch_hz, 40.0), kp=kp)
     run = rig.run(d.law(), step(500, dwell_s=1.5))
@@ -399,9 +404,11 @@ def plr_spectra(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14:
 
     lims = (u11, u12, u13, u14)
     names = ("u11", "u12", "u13", "u14")
+    _checks.integer(level, "level", 0, 4)
+    _checks.real(duration_s, "duration_s", "positive")
+    _checks.integer(seed, "seed", 0)
     for k, (name, lim) in enumerate(zip(names, lims, strict=True)):
-        if not (math.isfinite(lim) and lim > 0):
-            raise ValueError(f"{name}={lim!r} must be positive and finite")
+        _checks.real(lim, name, "positive")
         if k and not lim < lims[k - 1]:
             raise ValueError(f"{name}={lim!r} must be below {names[k - 1]}={lims[k - 1]!r}: "
                              "the limits are strictly decreasing (eq. 13)")

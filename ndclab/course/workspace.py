@@ -15,6 +15,7 @@ import json
 import os
 from pathlib import Path
 
+from ndclab.course import _checks
 from ndclab.rig.ecp205 import PlantParams, manual_plant
 
 __all__ = ["MARKER", "IDENTIFIED_FILE", "design_plant", "identified_path", "save_identified",
@@ -54,14 +55,22 @@ def identified_path(unit: int | None, folder: Path | None = None) -> Path | None
     pathlib.Path or None
         ``<folder>/identified_unit<unit>.json``.
     """
-    folder = work_dir() if folder is None else Path(folder)
+    _check_unit(unit)
+    folder = work_dir() if folder is None else _checks.path(folder, "folder")
     return None if folder is None else folder / IDENTIFIED_FILE.format(unit=unit)
 
 
 def _check_unit(unit: object) -> int | None:
     if unit is not None and (isinstance(unit, bool) or not isinstance(unit, int)):
         raise TypeError(f"unit={unit!r} must be an int or None")
+    if unit is not None and unit < 0:
+        raise ValueError(f"{unit=} must be a non-negative int or None")
     return unit
+
+
+def _check_folder(folder: object) -> None:
+    if folder is not None and not Path(_checks.path(folder, "folder")).is_dir():
+        raise FileNotFoundError(f"folder={str(folder)!r} is not a folder")
 
 
 def save_identified(plants: dict[int, PlantParams], *, unit: int | None,
@@ -90,6 +99,11 @@ def save_identified(plants: dict[int, PlantParams], *, unit: int | None,
         If a key is not the config of its PlantParams.
     """
     unit = _check_unit(unit)
+    _check_folder(folder)
+    if not isinstance(plants, dict):
+        raise TypeError(f"plants={plants!r} must be a dict {{config: PlantParams}}")
+    if not plants:
+        raise ValueError("plants={} must hold at least one identified plant")
     for config, p in plants.items():
         if not isinstance(p, PlantParams):
             raise TypeError(f"plants[{config!r}]={p!r} must be a PlantParams")
@@ -136,6 +150,8 @@ def design_plant(config: int, *, unit: int | None, inertia: str = "nominal",
     True
     """
     unit = _check_unit(unit)
+    _check_folder(folder)
+    _checks.flag(verbose, "verbose")
     manual = manual_plant(config, inertia)
     path = identified_path(unit, folder)
     if path is None:

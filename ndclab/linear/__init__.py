@@ -10,6 +10,9 @@ from ndclab.linear import (  # noqa: F401
     frf,
     ident,
     measure,
+    modes,
+    phase,
+    robustness,
     sampling,
     statefb,
     unitid,
@@ -37,6 +40,18 @@ from ndclab.linear.design import (
     pd_gains,
     pd_natural_frequency,
     rate_feedback_notch,
+)
+from ndclab.linear.digital import (  # Lab 15 (also makes ndclab.linear.digital)
+    DigitalDesign,
+    IndicialResponse,
+    TsSweep,
+    discrete_pole_placement,
+    indicial_response,
+    plot_z_plane,
+    s_to_z,
+    sampled_loop_poles,
+    ts_sweep,
+    zoh_tf,
 )
 from ndclab.linear.disturbance import (
     StaticStiffness,
@@ -68,7 +83,35 @@ from ndclab.linear.ident import (
     spin_down,
     two_disk_params,
 )
+from ndclab.linear.lqg import (  # Lab 16 (also makes ndclab.linear.lqg)
+    QUANTIZATION_VARIANCE,
+    LqgController,
+    LqgDesign,
+    discretize,
+    lqg_design,
+    sampled_margins,
+    true_states,
+)
 from ndclab.linear.measure import SineFit, sine_fit, sustained_oscillation
+from ndclab.linear.modes import (  # Lab 18
+    ChainEstimate,
+    Modes,
+    OperatingShape,
+    antiresonances,
+    chain_from_modes,
+    chain_matrices,
+    mode_shapes,
+    operating_shape,
+    response_shape,
+)
+from ndclab.linear.phase import PhaseShift, phase_from_time_shift
+from ndclab.linear.robustness import (  # Lab 18
+    SWEEPABLE,
+    ParameterSweep,
+    UnitSpread,
+    parameter_sweep,
+    unit_spread,
+)
 from ndclab.linear.sampling import (
     control_torque_quantization_step,
     sampled_loop_radius,
@@ -92,6 +135,9 @@ __all__ = [
     "frf",
     "ident",
     "measure",
+    "modes",
+    "phase",
+    "robustness",
     "sampling",
     "statefb",
     "unitid",
@@ -111,6 +157,22 @@ __all__ = [
     "state_feedback_closed_loop",
     "SineFit",
     "sine_fit",
+    "ChainEstimate",  # Lab 18
+    "Modes",
+    "OperatingShape",
+    "antiresonances",
+    "chain_from_modes",
+    "chain_matrices",
+    "mode_shapes",
+    "operating_shape",
+    "response_shape",
+    "SWEEPABLE",
+    "ParameterSweep",
+    "UnitSpread",
+    "parameter_sweep",
+    "unit_spread",
+    "PhaseShift",
+    "phase_from_time_shift",
     "disturbance_closed_loop",
     "PDGains",
     "pd_gains",
@@ -150,4 +212,23 @@ __all__ = [
     "control_torque_quantization_step",
     "sampled_loop_radius",
     "sampled_open_loop",
+    "digital",  # Lab 15
+    "DigitalDesign",
+    "IndicialResponse",
+    "TsSweep",
+    "discrete_pole_placement",
+    "indicial_response",
+    "plot_z_plane",
+    "s_to_z",
+    "sampled_loop_poles",
+    "ts_sweep",
+    "zoh_tf",
+    "lqg",  # Lab 16
+    "QUANTIZATION_VARIANCE",
+    "LqgController",
+    "LqgDesign",
+    "discretize",
+    "lqg_design",
+    "sampled_margins",
+    "true_states",
 ]

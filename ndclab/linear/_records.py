@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ndclab.linear._common import numeric
+
 __all__ = ["check_record"]
 
 
@@ -19,6 +21,8 @@ def check_record(t, y, name: str = "y", min_samples: int = 16) -> tuple[np.ndarr
     >>> y.dtype.name
     'float64'
     """
+    numeric(t, "t")
+    numeric(y, name)
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     if t.ndim != 1 or y.shape != t.shape:

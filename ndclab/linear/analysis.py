@@ -11,6 +11,7 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.linear._common import brief, integer, numeric, real
 from ndclab.linear._loops import check_law, eval_coeffs, plant_fr
 from ndclab.linear.design import ControlLaw
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
@@ -40,15 +41,20 @@ class Margins:
     Attributes
     ----------
     gm_db : float
-        Gain margin (dB); ``inf`` if the phase never crosses -180 deg. Negative values mean
-        the loop tolerates that much gain *reduction* (conditionally stable loops).
+        Gain margin (dB) at the -180 deg crossing python-control selects, ``-20 log10 |L|``
+        there; ``inf`` if the phase never crosses -180 deg. Positive: the usual (upper)
+        margin, a gain increase. Negative: that crossing lies where ``|L| > 1`` and the value
+        is the lower (gain-reduction) margin of a conditionally stable loop, with the sign
+        of ``ndclab.nonlinear.loopshape.gain_margins(...).lower_db`` (the gain may fall to
+        ``10 ** (gm_db / 20)``). Look at `all_gm_db` for the other margin.
     pm_deg : float
         Phase margin (deg); ``inf`` without a gain crossover.
     phase_crossover_hz, gain_crossover_hz : float
         Frequencies of the gain and phase margins (Hz), ``nan`` if absent.
     all_gm_db, all_phase_crossovers_hz : tuple of float
-        Every -180 deg crossing python-control finds (``returnall=True``), including one at
-        DC (0 Hz) when ``L(0)`` is finite and negative (a real closed-loop pole reaching 0).
+        ``-20 log10 |L|`` (dB, same sign convention as `gm_db`) at every -180 deg crossing
+        python-control finds (``returnall=True``), including one at DC (0 Hz) when ``L(0)``
+        is finite and negative (a real closed-loop pole reaching 0).
     closed_loop_stable : bool or None
         Whether the unity negative-feedback loop ``L/(1+L)`` is stable (poles in the open
         left half plane, or inside the unit circle for a discrete loop); None for
@@ -184,6 +190,7 @@ def compare_loops(reduced: control.LTI, full: control.LTI, omega: ArrayLike) -> 
     >>> np.round(c.mag_db, 2).tolist()
     [[-3.01], [-3.01]]
     """
+    numeric(omega, "omega")
     w = np.atleast_1d(np.asarray(omega, float))
     if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w) & (w > 0)):
         raise ValueError(f"{omega=} must be positive frequencies (rad/s)")
@@ -227,8 +234,13 @@ def closed_loop_response(params: PlantParams, law: ControlLaw | ArrayLike, omega
     1.0
     """
     law = check_law(params, law)
+    integer(output, "output")
     if output not in range(1, params.n_disks + 1):
         raise ValueError(f"{output=} must be a disk number 1..{params.n_disks}")
+    numeric(omega, "omega")
+    w = np.atleast_1d(np.asarray(omega, float))
+    if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)):
+        raise ValueError(f"omega={brief(omega)} must be finite frequencies (rad/s), shape (n,)")
     s = 1j * np.atleast_1d(np.asarray(omega, float))
     Gu, _ = plant_fr(params, s)
     cy = np.column_stack([eval_coeffs(c, s) for c in law.y])
@@ -361,6 +373,10 @@ def inertia_sensitivity(params: PlantParams, law: ControlLaw | ArrayLike, which:
     valid = ("J1", "J2", "J3")[: params.n_disks]
     if which not in valid:
         raise ValueError(f"which={which!r} must be one of {valid}")
+    if omega is not None:
+        numeric(omega, "omega")
+    if output is not None:
+        integer(output, "output")
     w = (2 * np.pi * np.logspace(-1, 1, 200) if omega is None
          else np.atleast_1d(np.asarray(omega, float)))
     if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w) & (w > 0)):
@@ -398,12 +414,20 @@ def root_locus_data(L: control.LTI, gains: ArrayLike | None = None) -> control.P
     """
     if not isinstance(L, control.LTI):
         raise TypeError(f"L={L!r} must be a python-control LTI system")
+    if L.ninputs != 1 or L.noutputs != 1:
+        raise ValueError(f"L must be SISO, got {L.ninputs} inputs and {L.noutputs} outputs")
+    if gains is not None:
+        numeric(gains, "gains")
+        k = np.atleast_1d(np.asarray(gains, float))
+        if k.ndim != 1 or k.size == 0 or not np.all(np.isfinite(k)):
+            raise ValueError(f"gains={brief(gains)} must be finite gains, shape (n_gains,)")
     return control.root_locus_map(L, gains=None if gains is None else np.asarray(gains, float))
 
 
 def _check_gains(params: PlantParams, K: ArrayLike) -> np.ndarray:
     if not isinstance(params, PlantParams):
         raise TypeError(f"params={params!r} must be a PlantParams")
+    numeric(K, "K")
     arr = np.atleast_1d(np.asarray(K, float))
     if arr.ndim != 1 or arr.size != 2 * params.n_disks or not np.all(np.isfinite(arr)):
         raise ValueError(f"K={K!r} must be {2 * params.n_disks} finite state-feedback gains")
@@ -471,6 +495,8 @@ def state_feedback_closed_loop(params: PlantParams, K: ArrayLike,
     [1.0, 1.0]
     """
     K = _check_gains(params, K)
+    if kpf is not None:
+        real(kpf, "kpf")
     g = float(K[0::2].sum()) if kpf is None else float(kpf)
     if not math.isfinite(g):
         raise ValueError(f"{kpf=} must be finite")

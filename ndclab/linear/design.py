@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import control
@@ -11,7 +11,16 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from ndclab.linear._common import check_params, positive, tf
+from ndclab.linear._common import (
+    brief,
+    check_params,
+    integer,
+    nonnegative,
+    numeric,
+    positive,
+    real,
+    tf,
+)
 from ndclab.rig.controllers import PID, CompiledController
 from ndclab.rig.ecp205 import KHW_MANUAL, PlantParams, plant_matrices, plant_tf_modal
 
@@ -122,8 +131,7 @@ def pd_gains(
     if J is None:
         raise ValueError("J=None: the inertia must be given")
     J, khw = positive(J, "J"), positive(khw, "khw")
-    if not (math.isfinite(zeta) and zeta >= 0):
-        raise ValueError(f"{zeta=} must be non-negative and finite")
+    nonnegative(zeta, "zeta")
     kp = w**2 * J / khw
     kd = 2 * zeta * math.sqrt(kp * J / khw)
     return PDGains(kp=kp, kd=kd, wn=w, zeta=float(zeta), J=J, khw=khw)
@@ -158,8 +166,7 @@ def pd_natural_frequency(kp: float, kd: float, J: float,
     (2.01, 1.01)
     """
     kp, J, khw = positive(kp, "kp"), positive(J, "J"), positive(khw, "khw")
-    if not (math.isfinite(kd) and kd >= 0):
-        raise ValueError(f"{kd=} must be non-negative and finite")
+    nonnegative(kd, "kd")
     wn = math.sqrt(kp * khw / J)
     return wn, kd * khw / (2 * J * wn)
 
@@ -205,6 +212,15 @@ class ControlLaw:
         ControlLaw
             The law with the coefficients of each channel (leading zeros trimmed).
         """
+        _check_channel(Cr, "Cr")
+        if isinstance(Cy, str) or not isinstance(Cy, Iterable):
+            raise TypeError(f"Cy={brief(Cy)} must be a sequence, one channel per disk")
+        Cy = list(Cy)
+        if not Cy:
+            raise ValueError("Cy=[] must hold one feedback channel per disk")
+        for j, c in enumerate(Cy):
+            _check_channel(c, f"Cy[{j}]")
+
         def co(c: object) -> tuple:
             return _coeffs(c if isinstance(c, control.TransferFunction) else tf([float(c)]))
         return cls(r=co(Cr), y=tuple(co(c) for c in Cy))
@@ -235,6 +251,7 @@ class ControlLaw:
             State-space law on the input vector ``[r, theta1, theta2, theta3]`` (counts).
         """
         Ts = positive(Ts, "Ts")
+        integer(n_disks, "n_disks")
         if len(self.y) != n_disks:
             raise ValueError(f"the law has {len(self.y)} feedback channels but {n_disks=}")
         blocks = [(0, 1.0, self.r)] + [(j + 1, -1.0, c) for j, c in enumerate(self.y)]
@@ -264,6 +281,16 @@ class ControlLaw:
         else:
             Ac, Bc, Cc = np.zeros((0, 0)), np.zeros((0, 4)), np.zeros(0)
         return CompiledController(Ac, Bc, Cc, D, np.asarray(ys, dtype=np.int64))
+
+
+def _check_channel(c: object, name: str) -> None:
+    """Check a law channel: a SISO TransferFunction with finite coefficients, or a number."""
+    if not isinstance(c, control.TransferFunction):
+        real(c, name)
+    elif c.ninputs != 1 or c.noutputs != 1:
+        raise ValueError(f"{name}={c!r} must be SISO")
+    elif not all(np.all(np.isfinite(np.asarray(x[0][0], float))) for x in control.tfdata(c)):
+        raise ValueError(f"{name}={c!r} must have finite coefficients")
 
 
 def _unit(rows: int, idx: int) -> np.ndarray:
@@ -298,8 +325,7 @@ def lead_lag(gain: float, zero_hz: float, pole_hz: float) -> control.TransferFun
     (1.0, 10.0)
     """
     wz, wp = 2 * np.pi * positive(zero_hz, "zero_hz"), 2 * np.pi * positive(pole_hz, "pole_hz")
-    if not math.isfinite(gain):
-        raise ValueError(f"{gain=} must be finite")
+    real(gain, "gain")
     return tf([gain / wz, gain], [1 / wp, 1.0])
 
 
@@ -347,6 +373,7 @@ def disturbance_tfs(params: PlantParams, C: control.TransferFunction) -> Disturb
     params = check_params(params)
     if not isinstance(C, control.TransferFunction) or C.ninputs != 1 or C.noutputs != 1:
         raise TypeError(f"C={C!r} must be a SISO control.TransferFunction")
+    _check_channel(C, "C")
     body = tf([1.0], [params.J1, 0.0, 0.0])
     L = control.minreal(params.khw * C * body, verbose=False)
     T = control.minreal(body / (1 + params.khw * C * body), verbose=False)
@@ -479,8 +506,12 @@ def rate_feedback_notch(
     """
     params = check_params(params)
     if params.n_disks != 2:
-        raise ValueError(f"config={params.config} must be 2 (the A.2i scheme is for Plant #2)")
+        raise ValueError(f"params.config={params.config} must be 2 (the A.2i scheme is for "
+                         "Plant #2)")
     Kv = positive(Kv, "Kv")
+    real(kp, "kp")
+    real(kd, "kd")
+    numeric(notch_hz, "notch_hz")
     fs = np.atleast_1d(np.asarray(notch_hz, float))
     if fs.ndim != 1 or fs.size == 0 or not np.all(np.isfinite(fs) & (fs > 0)):
         raise ValueError(f"{notch_hz=} must be positive frequencies (Hz)")

@@ -80,6 +80,8 @@ def static_stiffness(params: PlantParams, law: ControlLaw | ArrayLike,
     """
     law = check_law(params, law)
     n = params.n_disks
+    if not isinstance(disk, int | np.integer):
+        raise TypeError(f"disk={disk!r} must be an int")
     if isinstance(disk, bool) or disk not in range(1, n + 1):
         raise ValueError(f"{disk=} must be a disk number 1..{n}")
     k = np.array([params.k1, params.k2])[: n - 1]
@@ -152,6 +154,8 @@ def disturbance_closed_loop(params: PlantParams, law: ControlLaw | StateFeedback
         law = np.asarray(law.K, float)
     law = check_law(params, law)
     n = params.n_disks
+    if not isinstance(disk, int | np.integer):
+        raise TypeError(f"disk={disk!r} must be an int")
     if isinstance(disk, bool) or disk not in range(1, n + 1):
         raise ValueError(f"{disk=} must be a disk number 1..{n}")
     A, Bu, Bt = plant_matrices(params)

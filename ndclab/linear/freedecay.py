@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
+from ndclab.linear._common import flag, integer, nonnegative, numeric, real
 from ndclab.linear._records import check_record
 
 if TYPE_CHECKING:
@@ -38,11 +39,15 @@ def log_decrement(peaks: ArrayLike, n: int) -> float:
     >>> round(log_decrement([1.0, 0.5, 0.25], 2), 6)
     0.693147
     """
+    numeric(peaks, "peaks")
+    integer(n, "n")
     p = np.asarray(peaks, dtype=float)
     if n < 1:
         raise ValueError(f"{n=} must be at least 1")
     if p.ndim != 1 or p.size <= n:
         raise ValueError(f"peaks needs more than n={n} values; got {p.size}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError(f"peaks={p.tolist()!r} must be finite")
     if not (p[0] > 0 and p[n] > 0):
         raise ValueError("peaks must be positive")
     return float(np.log(p[0] / p[n]) / n)
@@ -179,9 +184,10 @@ def free_response(t: ArrayLike, y: ArrayLike, *, n_cycles: int | None = None,
     (12.0, 0.02)
     """
     t, y = check_record(t, y)
-    if n_cycles is not None and n_cycles < 1:
+    if n_cycles is not None and integer(n_cycles, "n_cycles") < 1:
         raise ValueError(f"{n_cycles=} must be a positive integer")
-    if not 0 < min_fraction < 1:
+    flag(remove_mean, "remove_mean")
+    if not 0 < real(min_fraction, "min_fraction") < 1:
         raise ValueError(f"{min_fraction=} must be in (0, 1)")
     dt = np.diff(t)
     if not np.allclose(dt, dt[0], rtol=1e-3):
@@ -295,13 +301,20 @@ def modal_free_decay(t: ArrayLike, y: ArrayLike, bands_hz: Sequence[tuple[float,
     (array([35., 64.]), array([0.03 , 0.012]))
     """
     t, y = check_record(t, y)
+    numeric(bands_hz, "bands_hz")
+    integer(order, "order")
+    if trim_s is not None:
+        nonnegative(trim_s, "trim_s")
+    if n_cycles is not None:
+        integer(n_cycles, "n_cycles", 1)
     bands = np.asarray(bands_hz, dtype=float)
     if bands.ndim != 2 or bands.shape[1] != 2 or bands.shape[0] < 1:
         raise ValueError(f"bands_hz must be a sequence of (f_lo, f_hi); got shape {bands.shape}")
     fs = 1.0 / np.mean(np.diff(t))
     if not (np.all(bands[:, 0] > 0) and np.all(bands[:, 1] > bands[:, 0])
             and np.all(bands[:, 1] < fs / 2)):
-        raise ValueError(f"each band needs 0 < f_lo < f_hi < fs/2={fs / 2}; got {bands.tolist()}")
+        raise ValueError(f"bands_hz: each band needs 0 < f_lo < f_hi < fs/2={fs / 2}; got "
+                         f"{bands.tolist()}")
     if order < 1:
         raise ValueError(f"{order=} must be at least 1")
     if trim_s is None:

@@ -11,6 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
+from ndclab.linear._common import brief, flag, integer, nonnegative, numeric, positive, real
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
@@ -106,15 +108,17 @@ class FrfEstimate:
 
 
 def _check_records(u: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    numeric(u, "u")
+    numeric(y, "y")
     u = np.asarray(u, dtype=float)
     y = np.asarray(y, dtype=float)
     if u.ndim != 1:
         raise ValueError(f"u must be one-dimensional, got {u.shape=}")
+    if u.shape[0] < 16:
+        raise ValueError(f"u has {u.shape[0]=} samples; need at least 16")
     if y.ndim not in (1, 2) or y.shape[-1] != u.shape[0]:
         raise ValueError(f"y must have shape (n,) or (n_outputs, n) with n={u.shape[0]}; "
                          f"got {y.shape=}")
-    if u.shape[0] < 16:
-        raise ValueError(f"u has {u.shape[0]=} samples; need at least 16")
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
         raise ValueError("u and y must be finite")
     return u, y
@@ -158,17 +162,26 @@ def estimate_frf(u: ArrayLike, y: ArrayLike, fs: float, *, nperseg: int | None =
     (True, True)
     """
     u, y = _check_records(u, y)
-    if not fs > 0:
-        raise ValueError(f"{fs=} must be positive")
+    positive(fs, "fs")
     n = u.shape[0]
     if nperseg is None:
         nperseg = max(16, n // 8)
-    if not 8 <= nperseg <= n:
+    if not 8 <= integer(nperseg, "nperseg") <= n:
         raise ValueError(f"{nperseg=} must be between 8 and the record length {n}")
     if noverlap is None:
         noverlap = nperseg // 2
-    if not 0 <= noverlap < nperseg:
+    if not 0 <= integer(noverlap, "noverlap") < nperseg:
         raise ValueError(f"{noverlap=} must satisfy 0 <= noverlap < nperseg={nperseg}")
+    if isinstance(window, str | tuple):
+        try:
+            signal.get_window(window, nperseg)
+        except (ValueError, TypeError) as err:
+            raise ValueError(f"{window=} is not a scipy window: {err}") from None
+    else:
+        numeric(window, "window")
+    if not (detrend is False or detrend is None or callable(detrend)
+            or detrend in ("constant", "linear")):
+        raise ValueError(f"{detrend=} must be 'constant', 'linear', a callable or False")
     kw = dict(fs=fs, window=window, nperseg=nperseg, noverlap=noverlap, detrend=detrend)
     f, puu = signal.welch(u, **kw)
     _, pyu = signal.csd(u, y, **kw)  # scipy: Pxy = conj(X) Y, so Pyu/Puu = Y/U
@@ -236,8 +249,13 @@ def sweep_frf(t: ArrayLike, u: ArrayLike, y: ArrayLike, f0: float, f1: float, *,
     >>> bool(np.allclose(est.H, 3.0))
     True
     """
+    numeric(t, "t")
     t = np.asarray(t, dtype=float)
     u, y = _check_records(u, y)
+    real(f0, "f0")
+    real(f1, "f1")
+    integer(smooth_bins, "smooth_bins")
+    flag(differentiate, "differentiate")
     if t.shape != u.shape:
         raise ValueError(f"t and u must have the same shape; got {t.shape=}, {u.shape=}")
     dt = np.diff(t)
@@ -297,6 +315,10 @@ def antiresonance_hz(frf: FrfEstimate, f_lo: float, f_hi: float) -> float:
     >>> round(antiresonance_hz(FrfEstimate(f, H, np.ones_like(f), 1.0), 1.0, 3.0), 2)
     2.0
     """
+    if not isinstance(frf, FrfEstimate):
+        raise TypeError(f"frf={brief(frf)} must be an FrfEstimate")
+    real(f_lo, "f_lo", allow_inf=True)
+    real(f_hi, "f_hi", allow_inf=True)
     f = frf.freq_hz
     idx = np.flatnonzero((f >= f_lo) & (f <= f_hi))
     if frf.H.ndim != 1:
@@ -374,12 +396,16 @@ def _sk_solve(sn, G, wt, n_poles, n_zeros, w_prev):
 
 def _check_fit_args(freq_hz, H, n_poles, n_zeros, weights, n_iter, n_integrators):
     """Validate the fit_tf arguments; return (f, H, weights) as arrays."""
+    numeric(freq_hz, "freq_hz")
+    numeric(H, "H", complex_ok=True)
+    if weights is not None:
+        numeric(weights, "weights")
     f = np.asarray(freq_hz, dtype=float)
     H = np.asarray(H, dtype=complex)
     if f.ndim != 1 or H.shape != f.shape:
         raise ValueError(f"freq_hz and H must be 1-D of equal length; got {f.shape=}, {H.shape=}")
-    if not np.all(f > 0):
-        raise ValueError("freq_hz must be positive")
+    if not np.all(np.isfinite(f) & (f > 0)):
+        raise ValueError("freq_hz must be positive and finite")
     if not (np.all(np.isfinite(H)) and np.all(H != 0)):
         raise ValueError("H must be finite and nonzero")
     for name, value in (("n_poles", n_poles), ("n_zeros", n_zeros), ("n_iter", n_iter),
@@ -459,6 +485,8 @@ def fit_tf(freq_hz: ArrayLike, H: ArrayLike, n_poles: int, n_zeros: int, *,
     array([-0.2-4.995998j, -0.2+4.995998j])
     """
     f, H, wt = _check_fit_args(freq_hz, H, n_poles, n_zeros, weights, n_iter, n_integrators)
+    nonnegative(tol, "tol")
+    flag(stable, "stable")
     w0 = 2 * np.pi * f.max()
     sn = 1j * 2 * np.pi * f / w0
     G = H * sn**n_integrators

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import integrate
 
+from ndclab.linear._common import flag, nonnegative, numeric, positive, real
 from ndclab.linear._records import check_record
 from ndclab.linear.freedecay import FreeResponse
 
@@ -100,11 +101,11 @@ def jck_from_free_oscillation(test_unloaded: FreeResponse, test_loaded: FreeResp
     for name, tst in (("test_unloaded", test_unloaded), ("test_loaded", test_loaded)):
         if not isinstance(tst, FreeResponse):
             raise TypeError(f"{name} must be a FreeResponse, got {type(tst).__name__}")
-    if not J_added > 0:
-        raise ValueError(f"{J_added=} must be positive")
+    positive(J_added, "J_added")
     wn, ww = test_unloaded.omega_n, test_loaded.omega_n
     if not wn > ww:
-        raise ValueError(f"the loaded test must oscillate slower: omega_n={wn}, loaded={ww}")
+        raise ValueError(f"test_loaded must oscillate slower than test_unloaded: omega_n={wn}, "
+                         f"loaded={ww}")
     J = J_added * ww**2 / (wn**2 - ww**2)
     return DiskParams(J=J, J_loaded=J + J_added, k=J * wn**2,
                       c=2 * test_unloaded.zeta * wn * J,
@@ -166,8 +167,7 @@ def two_disk_params(lower: DiskParams, upper: DiskParams, J_added_each: float) -
     for name, d in (("lower", lower), ("upper", upper)):
         if not isinstance(d, DiskParams):
             raise TypeError(f"{name} must be a DiskParams, got {type(d).__name__}")
-    if not J_added_each >= 0:
-        raise ValueError(f"{J_added_each=} must be non-negative")
+    nonnegative(J_added_each, "J_added_each")
     return TwoDiskParams(J1=lower.J + J_added_each, J2=upper.J + J_added_each, c1=lower.c,
                          c2=upper.c, k1=lower.k * upper.k / (lower.k + upper.k))
 
@@ -249,16 +249,19 @@ def khw_from_acceleration(t: ArrayLike, y_counts: ArrayLike, u: float | ArrayLik
     (1780.0, 17.383)
     """
     t, y = check_record(t, y_counts, "y_counts")
+    numeric(u, "u")
     u = np.broadcast_to(np.asarray(u, dtype=float), t.shape) if np.ndim(u) == 0 else u
     u = np.asarray(u, dtype=float)
     if u.shape != t.shape:
         raise ValueError(f"u must be a scalar or match t; got {u.shape=}, {t.shape=}")
-    if not J > 0:
-        raise ValueError(f"{J=} must be positive")
+    if not np.all(np.isfinite(u)):
+        raise ValueError("u must be finite (it holds NaN or inf)")
+    positive(J, "J")
     if u_units not in ("V", "effort"):
         raise ValueError(f"{u_units=} must be 'V' or 'effort'")
-    if not (kc > 0 and ks > 0):
-        raise ValueError(f"{kc=} and {ks=} must be positive")
+    positive(kc, "kc")
+    positive(ks, "ks")
+    flag(fit_damping, "fit_damping")
     if not np.any(u != 0):
         raise ValueError("u is identically zero; no acceleration to fit")
     tt = t - t[0]
@@ -336,7 +339,9 @@ def spin_down(t: ArrayLike, omega: ArrayLike, *, v_min_fraction: float = 0.05,
     (0.8, 2.0)
     """
     t, w = check_record(t, omega, "omega")
-    if not 0 < v_min_fraction < 1:
+    if window_s is not None:
+        real(window_s, "window_s", allow_inf=True)
+    if not 0 < real(v_min_fraction, "v_min_fraction") < 1:
         raise ValueError(f"{v_min_fraction=} must be in (0, 1)")
     sgn = np.sign(w[0])
     if sgn == 0:

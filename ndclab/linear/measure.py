@@ -1,7 +1,8 @@
 """Measurements on responses: sine fits, sustained oscillation, the step that starts a cycle.
 
-Sine fits of §6.3i, the sustained-oscillation test of §6.5i, and §6.8i's search for the step
-height at which a loop no longer settles (a limit cycle), run on the rig.
+Sine fits of §6.3i, the sustained-oscillation test of §6.5i, §6.8i's search for the step
+height at which a loop no longer settles (a limit cycle), run on the rig, and the modes of a
+free response (Prony's method) for §6.8i's drift of wn and zeta with the sample period.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.linear._common import brief, integer, nonnegative, positive, real
 from ndclab.linear._records import check_record
 from ndclab.rig.trajectory import step
 
@@ -27,7 +29,9 @@ __all__ = [
     "SineFit",
     "describe_step",
     "oscillation_onset",
+    "prony_poles",
     "sine_fit",
+    "slowest_modes",
     "sustained_oscillation",
 ]
 
@@ -146,6 +150,15 @@ def sustained_oscillation(t: ArrayLike, y: ArrayLike, *,
     False
     """
     tt, yy = check_record(t, y, min_samples=2)
+    if isinstance(early_s, str) or not isinstance(early_s, tuple | list | np.ndarray):
+        raise TypeError(f"early_s={brief(early_s)} must be a (start, end) pair (s)")
+    if len(early_s) != 2:
+        raise ValueError(f"{early_s=} must be a (start, end) pair (s)")
+    real(early_s[0], "early_s[0]")
+    real(early_s[1], "early_s[1]")
+    positive(last_s, "last_s")
+    nonnegative(keep_ratio, "keep_ratio")
+    nonnegative(min_pp, "min_pp")
     first = (tt > early_s[0]) & (tt < early_s[1])
     last = tt > tt[-1] - last_s
     if not first.any() or early_s[1] > tt[-1] - last_s:
@@ -178,6 +191,14 @@ def describe_step(run: Run, amplitude: float, *, effort_limit_v: float = 10.0,
         E.g. ``"  4500 counts: ran, saturated 12.0 % of the time, largest twist 2400
         counts, last 0.5 s peak-to-peak 3100"``.
     """
+    from ndclab.rig.run import Run
+
+    if not isinstance(run, Run):
+        raise TypeError(f"run={brief(run)} must be a Run")
+    real(amplitude, "amplitude")
+    positive(effort_limit_v, "effort_limit_v")
+    integer(encoder, "encoder", 1, 3)
+    positive(last_s, "last_s")
     twist = np.max(np.abs(run.enc(1) - run.enc(2)))
     late = run.t > run.t[-1] - last_s
     sat = np.mean(np.abs(run.control_v) >= effort_limit_v - 1e-9)
@@ -245,6 +266,19 @@ def oscillation_onset(rig: Rig, controller: Controller, amplitudes: Iterable[flo
     ValueError
         If `amplitudes` is empty, or `last_s` is not in (0, `dwell_s`).
     """
+    from ndclab.rig.apparatus import Rig
+
+    if not isinstance(rig, Rig):
+        raise TypeError(f"rig={brief(rig)} must be a Rig")
+    if isinstance(amplitudes, str) or not isinstance(amplitudes, Iterable):
+        raise TypeError(f"amplitudes={brief(amplitudes)} must be an iterable of step heights")
+    amplitudes = list(amplitudes)
+    for i, a in enumerate(amplitudes):
+        real(a, f"amplitudes[{i}]")
+    positive(dwell_s, "dwell_s")
+    integer(encoder, "encoder", 1, 3)
+    positive(last_s, "last_s")
+    nonnegative(min_pp, "min_pp")
     amps = [float(a) for a in amplitudes]
     if not amps:
         raise ValueError("amplitudes must not be empty")
@@ -257,3 +291,87 @@ def oscillation_onset(rig: Rig, controller: Controller, amplitudes: Iterable[flo
         if run.aborted or np.ptp(run.enc(encoder)[run.t > run.t[-1] - last_s]) > min_pp:
             return OnsetSearch(a, tuple(runs))
     return OnsetSearch(None, tuple(runs))
+
+
+def prony_poles(x: ArrayLike, h: float, order: int = 3) -> np.ndarray:
+    """Fit a linear recursion of `order` to a free response; return its poles in s (1/s).
+
+    Prony's method: ``x[k] = a_1 x[k-1] + ... + a_n x[k-n]`` by linear least squares over
+    the record, the poles ``z_i`` are the roots of ``z^n - a_1 z^(n-1) - ... - a_n``, mapped
+    to ``s_i = ln(z_i) / h``. Use a record free of input (e.g. the error after a step) that
+    lasts several time constants of the slowest mode and is sampled at least a few times per
+    period of the fastest one; a real negative ``z`` maps to a pole at the Nyquist frequency.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples of the free response, shape ``(n,)``, finite, ``n > 2 order``.
+    h : float
+        Sample spacing of `x` (s), > 0.
+    order : int
+        Order of the recursion (number of poles), >= 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex poles ``s_i`` (1/s), shape ``(order,)``.
+
+    Raises
+    ------
+    ValueError
+        If `h` or `order` is out of range, or `x` is too short or not finite.
+
+    Examples
+    --------
+    >>> t = np.arange(400) * 0.01
+    >>> x = np.exp(-t) * np.cos(2 * np.pi * t)  # s = -1 +- 2 pi j
+    >>> np.round(np.sort_complex(prony_poles(x, 0.01, order=2)), 6)
+    array([-1.-6.283185j, -1.+6.283185j])
+    """
+    if isinstance(order, bool) or not isinstance(order, int) or order < 1:
+        raise ValueError(f"order={order!r} must be an int >= 1")
+    if not (isinstance(h, (int, float)) and math.isfinite(h) and h > 0):
+        raise ValueError(f"h={h!r} must be a positive, finite sample spacing (s)")
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size <= 2 * order:
+        raise ValueError(f"x has shape {x.shape}: need a 1-D record of more than {2 * order} "
+                         "samples")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("x must be finite (it holds NaN or inf)")
+    X = np.column_stack([x[order - 1 - i:x.size - 1 - i] for i in range(order)])
+    a = np.linalg.lstsq(X, x[order:], rcond=None)[0]
+    return np.log(np.roots(np.r_[1.0, -a]).astype(complex)) / h
+
+
+def slowest_modes(poles: ArrayLike, n: int = 2) -> list[tuple[float, float]]:
+    """Return ``(wn_hz, zeta)`` of the `n` slowest modes, a complex pair counted once.
+
+    Parameters
+    ----------
+    poles : array_like
+        Continuous-time poles (1/s), complex, e.g. from :func:`prony_poles`.
+    n : int
+        Number of modes, >= 1.
+
+    Returns
+    -------
+    list of tuple of float
+        ``(wn_hz, zeta)`` by increasing ``|s|``: natural frequency ``|s| / 2 pi`` (Hz) and
+        damping ratio ``-Re(s) / |s|`` (1 for a real stable pole). Fewer than `n` when there
+        are fewer modes.
+
+    Raises
+    ------
+    ValueError
+        If `n` is not an int >= 1.
+
+    Examples
+    --------
+    >>> slowest_modes([-1.0, -3 + 4j, -3 - 4j, -50.0], n=2)
+    [(0.15915494309189535, 1.0), (0.7957747154594768, 0.6)]
+    """
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"n={n!r} must be an int >= 1")
+    s = np.atleast_1d(np.asarray(poles, dtype=complex))
+    s = sorted(s[s.imag >= -1e-9 * np.maximum(np.abs(s), 1.0)], key=abs)[:n]
+    return [(float(abs(x) / (2 * np.pi)), float(-x.real / abs(x))) for x in s]

@@ -12,6 +12,7 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.linear._common import brief, flag, integer, nonnegative, numeric, positive
 from ndclab.rig.controllers import CompiledController, Controller
 from ndclab.rig.ecp205 import KAKTKP, KC, KS, PlantParams
 from ndclab.rig.zoh import loop_radius, zoh_plant
@@ -49,8 +50,9 @@ def sampling_phase_lag_deg(f_hz: ArrayLike, Ts: float, compute_delay: bool = Fal
     >>> float(np.round(sampling_phase_lag_deg(10.0, 0.01), 3))  # 360 f Ts / 2
     18.0
     """
-    if not (isinstance(Ts, int | float) and math.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"{Ts=} must be positive")
+    positive(Ts, "Ts")
+    flag(compute_delay, "compute_delay")
+    numeric(f_hz, "f_hz")
     f = np.asarray(f_hz, float)
     if not np.all(np.isfinite(f) & (f >= 0)):
         raise ValueError(f"{f_hz=} must be non-negative frequencies (Hz)")
@@ -82,10 +84,8 @@ def ts_max(pm_deg: float, wc_rad_s: float) -> float:
     >>> round(ts_max(76.0, 26.0) * 1e3)  # §6.8i: 51 ms for the 2 Hz PD system
     51
     """
-    if not (math.isfinite(pm_deg) and pm_deg > 0):
-        raise ValueError(f"{pm_deg=} must be positive")
-    if not (math.isfinite(wc_rad_s) and wc_rad_s > 0):
-        raise ValueError(f"{wc_rad_s=} must be positive")
+    positive(pm_deg, "pm_deg")
+    positive(wc_rad_s, "wc_rad_s")
     return math.radians(pm_deg) / wc_rad_s
 
 
@@ -114,10 +114,9 @@ def control_torque_quantization_step(kd: float, Ts: float, counts: int = 1) -> f
     >>> round(control_torque_quantization_step(0.016, 0.000884), 3)
     0.124
     """
-    if not (math.isfinite(kd) and kd >= 0):
-        raise ValueError(f"{kd=} must be non-negative")
-    if not (math.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"{Ts=} must be positive")
+    nonnegative(kd, "kd")
+    positive(Ts, "Ts")
+    integer(counts, "counts")
     return float(counts) * kd / Ts * KS * KC * KAKTKP
 
 
@@ -155,6 +154,7 @@ def sampled_loop_radius(params: PlantParams, controller: Controller, Ts: float,
     >>> [sampled_loop_radius(manual_plant(1), pd, Ts) < 1 for Ts in (0.03, 0.09)]
     [True, False]
     """
+    flag(delay, "delay")
     return loop_radius(params, _compiled(params, controller, Ts, amp_lag_s), Ts, delay, amp_lag_s)
 
 
@@ -215,10 +215,10 @@ def _compiled(params: PlantParams, controller: Controller, Ts: float,
     """Validate the common arguments; the controller compiled at `Ts`, unobservable states cut."""
     if not isinstance(params, PlantParams):
         raise TypeError(f"params={params!r} must be a PlantParams")
-    if not (isinstance(Ts, int | float) and math.isfinite(Ts) and Ts > 0):
-        raise ValueError(f"{Ts=} must be positive")
-    if not (isinstance(amp_lag_s, int | float) and math.isfinite(amp_lag_s) and amp_lag_s >= 0):
-        raise ValueError(f"{amp_lag_s=} must be non-negative")
+    positive(Ts, "Ts")
+    nonnegative(amp_lag_s, "amp_lag_s")
+    if not callable(getattr(controller, "compile", None)):
+        raise TypeError(f"controller={brief(controller)} must be a rig controller (with compile)")
     return _drop_unobservable(controller.compile(Ts, params.n_disks))
 
 

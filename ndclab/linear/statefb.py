@@ -9,7 +9,15 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.linear._common import check_params, positive, tf
+from ndclab.linear._common import (
+    brief,
+    check_params,
+    integer,
+    nonnegative,
+    numeric,
+    positive,
+    tf,
+)
 from ndclab.linear.design import ControlLaw, PDGains, pd_gains, plant_tfs
 from ndclab.rig.controllers import StateFeedback
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
@@ -52,7 +60,14 @@ def sylvester_matrix(D: ArrayLike, N: ArrayLike, n_r: int) -> np.ndarray:
     >>> sylvester_matrix([1.0, 0.1, 133.0], [133.0], 1).tolist()
     [[1.0, 0.0, 0.0, 0.0], [0.1, 1.0, 0.0, 0.0], [133.0, 0.1, 133.0, 0.0], [0.0, 133.0, 0.0, 133.0]]
     """
+    numeric(D, "D")
+    numeric(N, "N")
+    integer(n_r, "n_r", 0)
     D, N = np.asarray(D, float), np.asarray(N, float)
+    if D.ndim != 1 or D.size == 0 or not np.all(np.isfinite(D)):
+        raise ValueError(f"D={brief(D)} must be finite coefficients, shape (nd + 1,)")
+    if N.ndim != 1 or not 0 < N.size <= D.size or not np.all(np.isfinite(N)):
+        raise ValueError(f"N={brief(N)} must be finite coefficients, at most {D.size} of them")
     nd = D.size - 1
     rows = nd + n_r + 1
     Np = np.concatenate([np.zeros(D.size - N.size), N])
@@ -200,7 +215,11 @@ def pole_placement(
     """
     params = check_params(params)
     if params.n_disks != 2:
-        raise ValueError(f"config={params.config} must be 2 (the A.3i scheme is for Plant #2)")
+        raise ValueError(f"params.config={params.config} must be 2 (the A.3i scheme is for "
+                         "Plant #2)")
+    positive(inner_wn_hz, "inner_wn_hz")
+    nonnegative(inner_zeta, "inner_zeta")
+    positive(a1, "a1")
     inner = pd_gains(inner_wn_hz, zeta=inner_zeta, J=params.J1, khw=params.khw)
     wc = 2 * np.pi * positive(outer_wc_hz, "outer_wc_hz")
     if pattern == "135/180/225":
@@ -256,6 +275,7 @@ class LqrFamily:
         StateFeedback
             Gains ``gains[i]`` and prefilter ``prefilter[i]``.
         """
+        integer(i, "i", -self.r_values.size, self.r_values.size - 1)
         return StateFeedback(K=self.gains[i].tolist(), kpf=float(self.prefilter[i]))
 
     def law(self, i: int) -> ControlLaw:
@@ -271,6 +291,7 @@ class LqrFamily:
         ControlLaw
             One PD-like feedback channel per disk.
         """
+        integer(i, "i", -self.r_values.size, self.r_values.size - 1)
         K = self.gains[i]
         return ControlLaw.from_tfs(float(self.prefilter[i]),
                                    [tf([K[2 * j + 1], K[2 * j]]) for j in range(K.size // 2)])
@@ -321,7 +342,11 @@ def lqr_family(params: PlantParams, Q: ArrayLike, r_values: ArrayLike) -> LqrFam
     """
     params = check_params(params)
     A, Bu, _ = plant_matrices(params)
+    numeric(Q, "Q")
+    numeric(r_values, "r_values")
     Q = np.asarray(Q, float)
+    if not np.all(np.isfinite(Q)):
+        raise ValueError(f"Q={brief(Q)} must be finite")
     if Q.shape != A.shape:
         raise ValueError(f"Q has shape {Q.shape}; it must be {A.shape}")
     if not np.allclose(Q, Q.T) or np.min(np.linalg.eigvalsh(Q)) < -1e-12:

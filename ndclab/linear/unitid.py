@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ndclab.linear._common import flag, integer, nonnegative, positive, real
 from ndclab.linear.freedecay import FreeResponse, free_response
 from ndclab.linear.ident import (
     DiskParams,
@@ -64,12 +65,17 @@ def disk_free_oscillation(rig3: Rig, disk: int, loaded: bool, *,
     >>> round(fr.omega_n)  # §6.1i: about 34 rad/s
     34
     """
-    if not isinstance(rig3, Rig) or rig3.config != 3:
+    if not isinstance(rig3, Rig):
+        raise TypeError(f"rig3={rig3!r} must be a Rig with config=3")
+    if rig3.config != 3:
         raise ValueError(f"rig3={rig3!r} must be a Rig with config=3")
-    if disk not in (1, 3) or isinstance(disk, bool):
+    if integer(disk, "disk") not in (1, 3):
         raise ValueError(f"disk={disk!r} must be 1 (lower) or 3 (upper)")
-    if not isinstance(loaded, bool | np.bool_):
-        raise TypeError(f"loaded={loaded!r} must be True or False")
+    flag(loaded, "loaded")
+    real(deflection_counts, "deflection_counts")
+    positive(duration_s, "duration_s")
+    if n_cycles is not None:  # None: free_response's least-squares decrement
+        integer(n_cycles, "n_cycles", 1)
     if loaded:
         rig3 = dataclasses.replace(rig3, weights=((disk, 4, 0.09),))
     start = [0.0, 0.0, 0.0]
@@ -141,6 +147,11 @@ def plants_from_parts(*, J_d1: float, c_d1: float, k_d1: float, J_d2: float, c_d
     >>> round(p[2].J1, 5), round(p[2].k1, 4)  # §6.1i answer B: 0.0108, 1.37
     (0.01081, 1.3745)
     """
+    for name, value in (("J_d1", J_d1), ("k_d1", k_d1), ("J_d2", J_d2), ("k_d2", k_d2),
+                        ("khw", khw)):
+        positive(value, name)
+    for name, value in (("c_d1", c_d1), ("c_d2", c_d2), ("c_star", c_star)):
+        nonnegative(value, name)
     J_p1 = J_d1 + _JW / 2
     return {
         1: PlantParams(config=1, J1=J_p1, c1=c_star * J_p1, khw=khw),

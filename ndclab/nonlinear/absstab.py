@@ -28,6 +28,7 @@ from ndclab.nonlinear.domains import (  # noqa: F401 - part of this module's API
     finite_domain,
     sector_from_saturation,
 )
+from ndclab.nonlinear.lti import check_array, check_model, check_real
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -166,7 +167,7 @@ def _sector_matrices(Kmin, Kmax, m: int) -> tuple[np.ndarray, np.ndarray]:
     """Validate the sector [Kmin, Kmax] for an m x m system."""
     mats = []
     for name, K in (("Kmin", Kmin), ("Kmax", Kmax)):
-        K = np.atleast_2d(np.asarray(K, dtype=float))
+        K = np.atleast_2d(check_array(name, K, finite=False))
         if K.shape != (m, m):
             raise ValueError(f"{name}.shape={K.shape} must be ({m}, {m}) to match G")
         if not np.all(np.isfinite(K)):
@@ -353,10 +354,15 @@ def circle_criterion_mimo(G: ct.StateSpace | ct.TransferFunction | ct.FrequencyR
                         f"FrequencyResponseData, not {type(G)}")
     if G.ninputs != G.noutputs:
         raise ValueError(f"G must be square, got {G.noutputs} outputs x {G.ninputs} inputs")
+    check_model("G", G)
     Kmin, Kmax = _sector_matrices(Kmin, Kmax, G.ninputs)
     omega = check_omega(omega)
-    if n_unstable is not None and (int(n_unstable) != n_unstable or n_unstable < 0):
-        raise ValueError(f"{n_unstable=} must be a non-negative integer")
+    if n_unstable is not None:
+        if isinstance(n_unstable, (bool, np.bool_)) \
+                or not isinstance(n_unstable, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{n_unstable=} must be a non-negative integer")
+        if not (np.isfinite(n_unstable) and int(n_unstable) == n_unstable and n_unstable >= 0):
+            raise ValueError(f"{n_unstable=} must be a non-negative integer")
     if isinstance(G, ct.FrequencyResponseData):
         (n_rhp, s, loci, n_loci, n_det, dist, w, lam, w_min, lam_min) = \
             _mimo_frd(G, Kmin, Kmax, n_unstable)
@@ -477,8 +483,9 @@ def circle_criterion(G: ct.StateSpace | ct.TransferFunction, k1: float, k2: floa
         raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
     if G.ninputs != 1 or G.noutputs != 1:
         raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
-    k1, k2 = float(k1), float(k2)
-    if not (np.isfinite(k1) and np.isfinite(k2) and k1 < k2):
+    check_model("G", G)
+    k1, k2 = check_real("k1", k1), check_real("k2", k2)
+    if not k1 < k2:
         raise ValueError(f"need finite k1 < k2, got {k1=}, {k2=}")
     mimo = circle_criterion_mimo(G, [[k1]], [[k2]], n_unstable=n_unstable, omega=omega)
     sign = -1.0 if k2 <= 0 else 1.0

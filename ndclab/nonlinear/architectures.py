@@ -44,8 +44,8 @@ On the surrogate (``ndclab.obrien2019``: ``surrogate_plant``, ``nyquist_stable_c
 ``surrogate_cas``) the GDNDC passes the circle criterion for Sectors 1 and 2 and the PLRQC
 for Sector 3, where the linear loop fails all three (``tests/test_ndc.py``).  Sector 2 holds
 only because the pole pair of CAS/C is placed at 18 Hz, above the 15 Hz zero pair of C, so that
-N11 is nearly in phase with C P where C P crosses -180 deg with 7.5 dB of lower gain margin
-(see ``ndclab.obrien2019.surrogate_cas``).
+N11 is nearly in phase with C P where C P crosses -180 deg with a lower gain margin of
+-7.5 dB (x0.42) (see ``ndclab.obrien2019.surrogate_cas``).
 
 The plant P is not stored in the architectures: the same NDC is analysed on several plant models
 (the surrogate, identified models), so ``teq(P)`` and ``loop_transmission(P, gains)`` take it.
@@ -60,7 +60,13 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-from ndclab.nonlinear.lti import as_siso, hstack, minimal_realization
+from ndclab.nonlinear.lti import (
+    as_siso,
+    check_array,
+    check_real,
+    hstack,
+    minimal_realization,
+)
 
 __all__ = [
     "U3NDC",
@@ -93,7 +99,7 @@ def check_limits(limits: Sequence[float], B3: float) -> np.ndarray:
     numpy.ndarray
         The limits as a float array, shape (m,).
     """
-    lim = np.asarray(limits, dtype=float)
+    lim = check_array("limits", limits, finite=False)
     if lim.ndim != 1 or lim.size == 0:
         raise ValueError(f"limits={list(lim.ravel())} must be a non-empty 1-d sequence")
     if not np.all(np.isfinite(lim)) or np.any(lim <= 0):
@@ -123,8 +129,7 @@ class U3NDC:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "TNDC3", as_siso(self.TNDC3, "TNDC3"))
-        if not np.isfinite(self.B3) or self.B3 <= 0:
-            raise ValueError(f"B3={self.B3} must be positive")
+        check_real("B3", self.B3, positive=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,8 +149,7 @@ class U1Path:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "N", as_siso(self.N, "N"))
-        if not np.isfinite(self.limit) or self.limit <= 0:
-            raise ValueError(f"limit={self.limit} must be positive")
+        check_real("limit", self.limit, positive=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,8 +169,9 @@ class Sector:
     name: str = ""
 
     def __post_init__(self) -> None:
-        kmin = np.asarray(self.Kmin, dtype=float)
-        kmax = np.asarray(self.Kmax, dtype=float)
+        kmin, kmax = check_array("Kmin", self.Kmin), check_array("Kmax", self.Kmax)
+        if not isinstance(self.name, str):
+            raise TypeError(f"name={self.name!r} must be a str")
         if kmin.shape != kmax.shape or kmin.ndim != 2 or kmin.shape[0] != kmin.shape[1]:
             raise ValueError(f"Kmin {kmin.shape} and Kmax {kmax.shape} must be equal square")
         if np.any(np.linalg.eigvalsh((kmax - kmin + (kmax - kmin).T) / 2) <= 0):
@@ -190,10 +195,12 @@ class Sector:
         float
             The smallest L/k over the channels with k = Kmin > 0 (inf when none has).
         """
-        lim = np.asarray(limits, dtype=float)
+        lim = check_array("limits", limits)
         kmin = np.diag(self.Kmin)[1:]
         if lim.shape != kmin.shape:
             raise ValueError(f"limits has {lim.size} entries, expected {kmin.size}")
+        if np.any(lim <= 0):
+            raise ValueError(f"limits={limits!r} must be positive")
         pos = kmin > 0
         return float(np.min(lim[pos] / kmin[pos])) if np.any(pos) else float("inf")
 
@@ -218,13 +225,16 @@ class Architecture:
         """Saturation limits [u11, ..., u1m, B3]."""
         return np.array([p.limit for p in self.paths] + [self.u3.B3])
 
-    def _validate(self) -> None:
+    def _validate(self, what: str = "paths") -> None:
         object.__setattr__(self, "C", as_siso(self.C, "C"))
         if not isinstance(self.u3, U3NDC):
             raise TypeError(f"u3 must be a U3NDC, got {type(self.u3)}")
         if any(not isinstance(p, U1Path) for p in self.paths):
-            raise TypeError("paths must be U1Path instances")
-        check_limits([p.limit for p in self.paths], self.u3.B3)
+            raise TypeError(f"{what} must be U1Path instances, got {self.paths!r}")
+        try:
+            check_limits([p.limit for p in self.paths], self.u3.B3)
+        except ValueError as exc:
+            raise ValueError(f"{what}: {exc}") from None
 
     def row(self, P: ct.StateSpace | ct.TransferFunction) -> ct.StateSpace:
         """Minimal 1 x (m+2) row [C P, N11, ..., N1m, -TNDC3] / (1 + TNDC3).
@@ -296,7 +306,7 @@ class Architecture:
         control.StateSpace
             SISO loop transmission, minimal realisation.
         """
-        g = np.asarray(gains, dtype=float)
+        g = check_array("gains", gains)
         if g.shape != (self.m + 2,):
             raise ValueError(f"gains has shape {g.shape}, expected ({self.m + 2},)")
         den = _ONE + (1.0 - g[-1]) * self.u3.TNDC3
@@ -325,11 +335,14 @@ class Architecture:
         Sector
             Diagonal (m+2) x (m+2) sector [A, B11, ..., B1m, B3] named ``"|u| <= u_max"``.
         """
-        if u_max <= 0:
-            raise ValueError(f"{u_max=} must be positive")
+        check_real("u_max", u_max, positive=True)
+        if check_array("actuator", actuator, ndim=1).size != 2:
+            raise ValueError(f"{actuator=} must be a pair (kmin, kmax)")
         lo, hi = actuator
         if not 0 <= lo < hi:
             raise ValueError(f"{actuator=} must satisfy 0 <= kmin < kmax")
+        if not 0 <= check_real("margin", margin) < 1:
+            raise ValueError(f"{margin=} must be in [0, 1)")
         kmin = np.minimum(1.0 - margin, self.limits / u_max)
         return Sector(np.diag([lo, *kmin]), np.diag([hi] + [1.0] * (self.m + 1)),
                       name=f"|u| <= {u_max:g}")
@@ -374,7 +387,9 @@ class _SinglePath(Architecture):
         return (self.path,)
 
     def __post_init__(self) -> None:
-        self._validate()
+        if not isinstance(self.path, U1Path):
+            raise TypeError(f"path={self.path!r} must be a U1Path")
+        self._validate("path")
 
 
 @dataclass(frozen=True, eq=False)
@@ -431,7 +446,11 @@ class PLR(Architecture):
     kind: ClassVar[str] = "PLR"
 
     def __post_init__(self) -> None:
+        if isinstance(self.paths, (str, bytes, U1Path)) or not hasattr(self.paths, "__iter__"):
+            raise TypeError(f"paths={self.paths!r} must be a sequence of U1Path")
         object.__setattr__(self, "paths", tuple(self.paths))
+        if not self.paths:
+            raise ValueError(f"paths={self.paths!r} must not be empty")
         self._validate()
 
 
@@ -485,5 +504,7 @@ class LinearLoop(Architecture):
         return tuple(U1Path(_ZERO, lim) for lim in self.limits_u1)
 
     def __post_init__(self) -> None:
+        if np.any(check_array("limits_u1", self.limits_u1, ndim=1) <= 0):
+            raise ValueError(f"limits_u1={self.limits_u1!r} must be positive")
         object.__setattr__(self, "limits_u1", tuple(float(x) for x in self.limits_u1))
-        self._validate()
+        self._validate("limits_u1")

@@ -9,6 +9,9 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.nonlinear.charloci import check_omega
+from ndclab.nonlinear.lti import check_array, check_model, check_real
+
 __all__ = [
     "saturation_df",
     "coulomb_df",
@@ -29,7 +32,7 @@ def _positive(name: str, value: float) -> float:
 
 
 def _amplitudes(amplitude: ArrayLike) -> np.ndarray:
-    A = np.asarray(amplitude, dtype=float)
+    A = check_array("amplitude", amplitude, finite=False)
     if np.any(~np.isfinite(A)) or np.any(A <= 0):
         raise ValueError(f"amplitude={amplitude!r} must be positive and finite")
     return A
@@ -150,9 +153,10 @@ def relay_hysteresis_df(amplitude: ArrayLike, b: float, c: float) -> np.ndarray:
     >>> complex(relay_hysteresis_df(1.0, 1.0, 0.0)).real == 4 / np.pi
     True
     """
-    if not (b > 0 and c >= 0):
+    check_real("b", b, positive=True)
+    if not check_real("c", c) >= 0:
         raise ValueError(f"need b > 0 and c >= 0, got {b=}, {c=}")
-    A = np.asarray(amplitude, dtype=float)
+    A = check_array("amplitude", amplitude)
     if np.any(A <= c):
         raise ValueError(f"amplitude={amplitude!r} must exceed the hysteresis {c=}")
     r = c / A
@@ -176,9 +180,7 @@ class DeadZoneNonlinearity(ct.DescribingFunctionNonlinearity):
 
     def __init__(self, width: float) -> None:
         super().__init__()
-        if not width > 0:
-            raise ValueError(f"{width=} must be positive")
-        self.width = float(width)
+        self.width = check_real("width", width, positive=True)
 
     def __call__(self, x: ArrayLike) -> np.ndarray:
         """Return the dead-zone output sign(x) max(|x| - width, 0)."""
@@ -200,6 +202,7 @@ class DeadZoneNonlinearity(ct.DescribingFunctionNonlinearity):
         float
             N(A) = ``deadzone_df(A, width)``.
         """
+        check_real("A", A, positive=True)
         return float(deadzone_df(A, self.width))
 
 
@@ -257,22 +260,45 @@ def predict_limit_cycles(G: ct.StateSpace | ct.TransferFunction,
         raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
     if G.ninputs != 1 or G.noutputs != 1:
         raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
-    A = np.asarray(amplitudes, dtype=float)
+    check_model("G", G)
+    if not callable(nonlinearity):
+        raise TypeError(f"nonlinearity={nonlinearity!r} must be callable (a "
+                        "DescribingFunctionNonlinearity or a static function)")
+    omega = check_omega(omega)
+    A = check_array("amplitudes", amplitudes, finite=False)
     if A.ndim != 1 or A.size < 2 or not np.all(np.isfinite(A)) or np.any(A <= 0) \
             or np.any(np.diff(A) <= 0):
         raise ValueError(f"amplitudes={amplitudes!r} must be finite, positive and increasing")
     if isinstance(nonlinearity, ct.DescribingFunctionNonlinearity):
         # where N(A) = 0 (inside a dead zone) the loop is open and -1/N is at infinity: no
         # limit cycle there, and python-control would refine NaNs for minutes
-        N = np.array([complex(nonlinearity.describing_function(a)) for a in A])
+        N = np.array([_number(nonlinearity.describing_function(a), nonlinearity, a)
+                      for a in A])
         A = A[np.abs(N) > 0]
         if A.size < 2:
             empty = np.zeros(0)
             return LimitCycleResult(amplitudes=empty, frequencies=empty, response=None)
+    else:
+        _number(nonlinearity(float(A[0])), nonlinearity, A[0])
     resp = ct.describing_function_response(G, nonlinearity, A, omega=omega, refine=True,
                                            warn_nyquist=False)
     pts = np.array(resp.intersections, dtype=float).reshape(-1, 2)
     return LimitCycleResult(amplitudes=pts[:, 0], frequencies=pts[:, 1], response=resp)
+
+
+def _number(value: object, nonlinearity: object, a: float) -> complex:
+    """`value`, returned by the user's `nonlinearity` at amplitude `a`, as a finite number."""
+    if isinstance(value, (str, bytes)) or np.size(value) != 1:
+        raise TypeError(f"nonlinearity={nonlinearity!r} returned {value!r} at A={a:g}; "
+                        "it must return a number")
+    try:
+        z = complex(np.ravel(value)[0])
+    except (TypeError, ValueError):
+        raise TypeError(f"nonlinearity={nonlinearity!r} returned {value!r} at A={a:g}; "
+                        "it must return a number") from None
+    if not np.isfinite(z):
+        raise ValueError(f"nonlinearity={nonlinearity!r} returned {value!r} at A={a:g}")
+    return z
 
 
 class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
@@ -303,7 +329,7 @@ class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
 
     def __init__(self, amplitudes: ArrayLike, gains: ArrayLike) -> None:
         super().__init__()
-        a = np.asarray(amplitudes, dtype=float)
+        a = check_array("amplitudes", amplitudes, finite=False)
         g = np.asarray(gains)
         if a.ndim != 1 or a.size < 2 or np.any(~np.isfinite(a)) or np.any(a <= 0) \
                 or np.any(np.diff(a) <= 0):
@@ -330,7 +356,7 @@ class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
         complex or float
             N(A): complex for a complex table, float otherwise.
         """
-        if not A >= 0:
+        if not check_real("A", A) >= 0:
             raise ValueError(f"{A=} must be non-negative")
         if A == 0:
             g = self.gains[0]

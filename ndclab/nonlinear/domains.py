@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.nonlinear.lti import check_array, check_real
+
 __all__ = ["FiniteDomainResult", "finite_domain", "sector_from_saturation"]
 @dataclass(frozen=True)
 class FiniteDomainResult:
@@ -72,17 +74,18 @@ def finite_domain(saturation_limits: ArrayLike, sector_lower_bounds: ArrayLike, 
     >>> round(r.domain, 4), round(100 * r.ratio, 1)
     (0.0061, 3.1)
     """
-    L = np.atleast_1d(np.asarray(saturation_limits, dtype=float))
-    k = np.atleast_1d(np.asarray(sector_lower_bounds, dtype=float))
+    L = np.atleast_1d(check_array("saturation_limits", saturation_limits, finite=False))
+    k = np.atleast_1d(check_array("sector_lower_bounds", sector_lower_bounds, finite=False))
     if L.shape != k.shape or L.ndim != 1:
         raise ValueError(f"saturation_limits (shape {L.shape}) and sector_lower_bounds "
                          f"(shape {k.shape}) must be 1-D of equal length")
+    if L.size == 0:
+        raise ValueError(f"{saturation_limits=} must not be empty")
     if np.any(~np.isfinite(L)) or np.any(L <= 0):
         raise ValueError(f"saturation_limits={L.tolist()} must be positive")
     if np.any(~(k > 0)) or np.any(k > 1):
         raise ValueError(f"sector_lower_bounds={k.tolist()} must lie in (0, 1]")
-    if not actuator_range > 0:
-        raise ValueError(f"{actuator_range=} must be positive")
+    check_real("actuator_range", actuator_range, positive=True)
     d = L / k
     return FiniteDomainResult(limits=L, lower_bounds=k, domains=d, domain=float(d.min()),
                               ratios=d / actuator_range, ratio=float(d.min() / actuator_range),
@@ -111,8 +114,6 @@ def sector_from_saturation(limit: float, domain: float) -> float:
     >>> round(sector_from_saturation(0.0055, 0.2), 4)
     0.0275
     """
-    if not (np.isfinite(limit) and limit > 0):
-        raise ValueError(f"{limit=} must be positive")
-    if not (np.isfinite(domain) and domain > 0):
-        raise ValueError(f"{domain=} must be positive")
+    check_real("limit", limit, positive=True)
+    check_real("domain", domain, positive=True)
     return float(min(1.0, limit / domain))

@@ -6,20 +6,22 @@ import control
 import numpy as np
 import scipy.linalg
 
+from ndclab.nonlinear.lti import check_real
+
 __all__ = ["real_zero", "real_pole", "complex_zeros", "complex_poles", "lead", "zpk_hz", "cascade"]
 
 _TWO_PI = 2.0 * np.pi
 
 
 def _check_f(name: str, f_hz: float) -> float:
-    f = float(f_hz)
+    f = check_real(name, f_hz)
     if not np.isfinite(f) or f <= 0.0:
         raise ValueError(f"{name}={f_hz!r} must be a positive, finite frequency in Hz")
     return f
 
 
 def _check_zeta(zeta: float) -> float:
-    z = float(zeta)
+    z = check_real("zeta", zeta)
     if not np.isfinite(z) or z <= 0.0:
         raise ValueError(f"zeta={zeta!r} must be positive (0 < zeta)")
     return z
@@ -145,7 +147,7 @@ def lead(f_center_hz: float, octaves: float = 2.0) -> control.TransferFunction:
     36.87
     """
     f = _check_f("f_center_hz", f_center_hz)
-    octv = float(octaves)
+    octv = check_real("octaves", octaves)
     if not np.isfinite(octv) or octv <= 0.0:
         raise ValueError(f"{octaves=} must be positive")
     r = 2.0 ** (octv / 2.0)
@@ -192,15 +194,18 @@ def cascade(*factors: control.TransferFunction, gain: float = 1.0) -> control.St
     """
     if not factors:
         raise ValueError("factors must not be empty")
+    check_real("gain", gain)
     nums: list[np.ndarray] = []
     dens: list[np.ndarray] = []
     for i, f in enumerate(factors):
         if not isinstance(f, control.TransferFunction) or f.ninputs != 1 or f.noutputs != 1:
-            raise TypeError(f"factor {i} must be a SISO control.TransferFunction, got {f!r}")
+            raise TypeError(f"factors: factor {i} must be a SISO control.TransferFunction, "
+                            f"got {f!r}")
         n = np.trim_zeros(np.atleast_1d(np.asarray(f.num[0][0], float)), "f")
         d = np.trim_zeros(np.atleast_1d(np.asarray(f.den[0][0], float)), "f")
         if n.size > 3 or d.size > 3:
-            raise ValueError(f"factor {i} has order > 2; split it into first/second-order factors")
+            raise ValueError(f"factors: factor {i} has order > 2; split it into first/second-order "
+                             "factors")
         if n.size > 1:
             nums.append(n)
         elif n.size == 1:
@@ -217,7 +222,7 @@ def cascade(*factors: control.TransferFunction, gain: float = 1.0) -> control.St
                 s[1] -= n.size - 1
                 break
         else:
-            raise ValueError("cascade is improper: more zeros than poles")
+            raise ValueError("factors make an improper cascade: more zeros than poles")
     sys = control.ss([], [], [], [[float(gain)]])
     for d, _free, n in slots:
         sys = control.series(sys, _section_ss(n, d))
@@ -250,13 +255,19 @@ def zpk_hz(
     (3, 3.0)
     """
 
-    def factor(item, real, cplx):
-        if isinstance(item, tuple):
-            if len(item) != 2:
-                raise ValueError(f"{item=} must be f_hz or (f_hz, zeta)")
-            return cplx(*item)
-        return real(item)
+    def factor(item, real, cplx, where):
+        try:
+            if isinstance(item, tuple):
+                if len(item) != 2:
+                    raise ValueError(f"{item=} must be f_hz or (f_hz, zeta)")
+                return cplx(*item)
+            return real(item)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"{where}: {exc}") from None
 
-    fz = [factor(z, real_zero, complex_zeros) for z in zeros]
-    fp = [factor(p, real_pole, complex_poles) for p in poles]
+    for name, roots in (("zeros", zeros), ("poles", poles)):
+        if isinstance(roots, (str, bytes)) or not hasattr(roots, "__iter__"):
+            raise TypeError(f"{name}={roots!r} must be a list of f_hz or (f_hz, zeta)")
+    fz = [factor(z, real_zero, complex_zeros, f"zeros[{i}]") for i, z in enumerate(zeros)]
+    fp = [factor(p, real_pole, complex_poles, f"poles[{i}]") for i, p in enumerate(poles)]
     return cascade(*fz, *fp, gain=gain)

@@ -14,6 +14,8 @@ import numpy as np
 import scipy.optimize
 from numpy.typing import ArrayLike
 
+from ndclab.nonlinear.lti import check_array, check_model, check_real
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
@@ -37,6 +39,7 @@ def _check_siso(sys, name: str = "T"):
         raise ValueError(f"{name} must be SISO, got {sys.noutputs}x{sys.ninputs}")
     if not sys.isctime():
         raise ValueError(f"{name} must be continuous-time")
+    check_model(name, sys)
 
 
 # ----------------------------------------------------------------------------- measurements
@@ -68,7 +71,7 @@ def feedback_db(T: control.LTI, f_hz: ArrayLike) -> float | np.ndarray:
     40.0
     """
     _check_siso(T)
-    f = np.asarray(f_hz, dtype=float)
+    f = check_array("f_hz", f_hz, finite=False)
     if np.any(~np.isfinite(f)) or np.any(f < 0):
         raise ValueError(f"{f_hz=} must be non-negative frequencies")
     out = 20.0 * np.log10(np.abs(1.0 + _fresp(T, f)))
@@ -95,6 +98,8 @@ def min_feedback_db(T: control.LTI, f_band: tuple[float, float] = (_F_LO, 10.0))
     >>> round(min_feedback_db(control.tf([99.0], [1.0]), (1.0, 10.0)), 3)
     40.0
     """
+    if check_array("f_band", f_band, finite=False, ndim=1).size != 2:
+        raise ValueError(f"{f_band=} must be a pair (f_lo, f_hi)")
     lo, hi = (float(v) for v in f_band)
     if not (0 < lo < hi and np.isfinite(hi)):
         raise ValueError(f"{f_band=} must be (f_lo, f_hi) with 0 < f_lo < f_hi")
@@ -194,10 +199,8 @@ def functional_bandwidth_hz(T: control.LTI, tol_db: float = 3.0,
     10.0
     """
     _check_siso(T)
-    if not (np.isfinite(tol_db) and tol_db > 0):
-        raise ValueError(f"{tol_db=} must be positive")
-    if not np.isfinite(large_db):
-        raise ValueError(f"{large_db=} must be finite")
+    check_real("tol_db", tol_db, positive=True)
+    check_real("large_db", large_db)
     fc = crossover_hz(T)
     f = _grid(_F_LO, fc, 3000)
     mag = 20.0 * np.log10(np.abs(_fresp(T, f)))
@@ -296,8 +299,11 @@ class GainMargins:
         Smallest gain k > 1 and largest gain k < 1 at which ``k T`` in unity negative feedback
         is unstable (``inf`` / ``0`` when none in [1e-4, 1e4]).
     upper_db, lower_db : float
-        The same in dB (``lower_db`` is negative: the gain *reduction* that destabilises a
-        conditionally stable loop).
+        The same in dB, ``20 log10`` of the factors. ``upper_db`` is positive, ``lower_db``
+        negative: the gain *reduction* that destabilises a conditionally stable loop, e.g.
+        -7.5 dB for a loop whose gain may fall to x0.42 (``-inf`` when no reduction does).
+        This is the course's one sign convention for the lower margin; python-control's
+        ``gm_db`` at a crossing above 0 dB has the same sign.
     """
 
     upper_factor: float
@@ -436,7 +442,7 @@ def loop_report(T: control.LTI, f_functional_hz: float = 10.0) -> LoopReport:
     (40, True, True)
     """
     _check_siso(T)
-    f = float(f_functional_hz)
+    f = check_real("f_functional_hz", f_functional_hz)
     if not np.isfinite(f) or f <= 0.0:
         raise ValueError(f"f_functional_hz={f_functional_hz!r} must be a positive, finite "
                          "frequency in Hz")
@@ -479,8 +485,9 @@ def plot_nichols(T: control.LTI, ax: Axes | None = None, f_hz: ArrayLike | None 
     'phase (deg)'
     """
     _check_siso(T)
-    if not (np.isfinite(m_db) and m_db > 0):
-        raise ValueError(f"{m_db=} must be positive")
+    check_real("m_db", m_db, positive=True)
+    if f_hz is not None and np.any(check_array("f_hz", f_hz, ndim=1, min_size=1) <= 0):
+        raise ValueError(f"{f_hz=} must be positive frequencies")
     if ax is None:
         import matplotlib.pyplot as plt
 

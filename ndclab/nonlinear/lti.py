@@ -6,7 +6,7 @@ Krylov-projection versions need only numpy.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 import control as ct
 import numpy as np
@@ -15,6 +15,141 @@ from numpy.typing import ArrayLike
 
 __all__ = ["as_siso", "freqresp_siso", "hstack", "minimal_realization", "siso_ratio",
            "sparse_realization", "zpk_to_ss"]
+
+
+def check_real(name: str, value: Any, *, positive: bool = False) -> float:
+    """Validate a finite real scalar argument (positive if asked) and return it as a float.
+
+    Parameters
+    ----------
+    name : str
+        Name of the argument, used in the error messages.
+    value : float
+        The argument; a str, None, bool, complex or sequence is a TypeError.
+    positive : bool
+        Require ``value > 0``.
+
+    Returns
+    -------
+    float
+        ``float(value)``.
+
+    Examples
+    --------
+    >>> check_real("Ts", 0.5, positive=True)
+    0.5
+    """
+    if value is None or isinstance(value, (str, bytes, bool, np.bool_, complex,
+                                           np.complexfloating)):
+        raise TypeError(f"{name}={value!r} must be a real number")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}={value!r} must be a real number") from None
+    if not np.isfinite(x) or (positive and not x > 0):
+        raise ValueError(f"{name}={value!r} must be {'positive and ' * positive}finite")
+    return x
+
+
+def check_int(name: str, value: Any, minimum: int) -> int:
+    """Validate an integer argument (not a bool or a float) of at least `minimum`.
+
+    Parameters
+    ----------
+    name : str
+        Name of the argument, used in the error messages.
+    value : int
+        The argument.
+    minimum : int
+        Smallest allowed value.
+
+    Returns
+    -------
+    int
+        ``int(value)``.
+
+    Examples
+    --------
+    >>> check_int("n", 5, 2)
+    5
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name}={value!r} must be an integer")
+    if value < minimum:
+        raise ValueError(f"{name}={value!r} must be >= {minimum}")
+    return int(value)
+
+
+def check_array(name: str, value: Any, *, dtype: type = float, finite: bool = True,
+                ndim: int | None = None, min_size: int = 0) -> np.ndarray:
+    """Validate a numeric array argument and return it as an array of `dtype`.
+
+    Parameters
+    ----------
+    name : str
+        Name of the argument, used in the error messages.
+    value : array_like
+        The argument; None, text or (for a real `dtype`) complex numbers are a TypeError.
+    dtype : type
+        ``float`` or ``complex``.
+    finite : bool
+        Require every entry to be finite.
+    ndim : int or None
+        Required number of dimensions (None: any).
+    min_size : int
+        Smallest number of entries.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``np.asarray(value, dtype=dtype)``.
+
+    Examples
+    --------
+    >>> check_array("omega", [0, 1, 10], ndim=1, min_size=2)
+    array([ 0.,  1., 10.])
+    """
+    kind = None if value is None else np.asarray(value).dtype.kind
+    if kind is None or kind in "USV" or (kind == "c" and dtype is float):
+        raise TypeError(f"{name}={value!r} must be an array of {dtype.__name__} numbers")
+    try:
+        a = np.asarray(value, dtype=dtype)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}={value!r} must be an array of {dtype.__name__} numbers") \
+            from None
+    if ndim is not None and a.ndim != ndim:
+        raise ValueError(f"{name}={value!r} must be {ndim}-d, got shape {a.shape}")
+    if a.size < min_size:
+        raise ValueError(f"{name}={value!r} must have at least {min_size} entries")
+    if finite and not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}={value!r} must be finite")
+    return a
+
+
+def check_model(name: str, sys: Any) -> None:
+    """Raise ValueError when the coefficients of an LTI model `sys` are not all finite.
+
+    Parameters
+    ----------
+    name : str
+        Name of the argument, used in the error messages.
+    sys : control.LTI
+        StateSpace, TransferFunction or FrequencyResponseData (other objects pass).
+
+    Examples
+    --------
+    >>> check_model("G", ct.tf([1], [1, 1]))
+    """
+    if isinstance(sys, ct.StateSpace):
+        mats = [sys.A, sys.B, sys.C, sys.D]
+    elif isinstance(sys, ct.TransferFunction):
+        mats = [c for rows in (sys.num, sys.den) for row in rows for c in row]
+    elif isinstance(sys, ct.FrequencyResponseData):
+        mats = [sys.frdata, sys.omega]
+    else:
+        return
+    if not all(np.all(np.isfinite(np.asarray(m))) for m in mats):
+        raise ValueError(f"{name} has NaN or inf coefficients")
 
 
 def as_siso(sys: ct.StateSpace | ct.TransferFunction | float, name: str) -> ct.StateSpace:
@@ -32,14 +167,17 @@ def as_siso(sys: ct.StateSpace | ct.TransferFunction | float, name: str) -> ct.S
     control.StateSpace
         `sys` itself when it is a StateSpace, else its realization (no states for a gain).
     """
+    if not isinstance(name, str):
+        raise TypeError(f"{name=} must be a str")
     if isinstance(sys, (int, float, np.floating, np.integer)) and not isinstance(sys, bool):
-        return ct.ss([], [], [], [[float(sys)]])
+        return ct.ss([], [], [], [[check_real(name, sys)]])
     if not isinstance(sys, (ct.StateSpace, ct.TransferFunction)):
         raise TypeError(f"{name} must be a control.StateSpace or TransferFunction, got {type(sys)}")
     if sys.ninputs != 1 or sys.noutputs != 1:
         raise ValueError(f"{name} must be SISO, got {sys.noutputs}x{sys.ninputs}")
     if sys.dt not in (0, None):
         raise ValueError(f"{name} must be continuous-time, got {name}.dt={sys.dt}")
+    check_model(name, sys)
     out = ct.ss(sys) if isinstance(sys, ct.TransferFunction) else sys
     if not np.all(np.isfinite(out.A)) or not np.all(np.isfinite(out.D)):
         raise ValueError(f"{name} has non-finite matrices")
@@ -90,6 +228,10 @@ def minimal_realization(sys: ct.StateSpace, rtol: float = 1e-9) -> ct.StateSpace
     >>> minimal_realization(G).nstates
     1
     """
+    if not isinstance(sys, ct.StateSpace):
+        raise TypeError(f"sys must be a control.StateSpace, got {type(sys)}")
+    check_model("sys", sys)
+    check_real("rtol", rtol, positive=True)
     if sys.nstates == 0:
         return sys
     A, B, C, D = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
@@ -149,7 +291,8 @@ def zpk_to_ss(z: Sequence[complex], p: Sequence[complex], k: float) -> ct.StateS
         Series connection of first- and second-order sections, balanced by a diagonal
         similarity.
     """
-    z, p = np.asarray(z, dtype=complex), np.asarray(p, dtype=complex)
+    z, p = check_array("z", z, dtype=complex, ndim=1), check_array("p", p, dtype=complex, ndim=1)
+    check_real("k", k)
     if z.size > p.size:
         raise ValueError(f"improper zpk: {z.size=} > {p.size=}")
     pg, zg = _groups(p), _groups(z)
@@ -252,8 +395,8 @@ def siso_ratio(num: ct.StateSpace | ct.TransferFunction | float,
     >>> round(float(R.D[0, 0]), 6), R.nstates
     (2.0, 0)
     """
-    if roll_off_hz <= 0:
-        raise ValueError(f"{roll_off_hz=} must be positive")
+    check_real("roll_off_hz", roll_off_hz, positive=True)
+    check_real("rtol", rtol, positive=True)
     zn, pn, kn = _zpk(as_siso(num, "num"))
     zd, pd, kd = _zpk(as_siso(den, "den"))
     if kd == 0.0:
@@ -280,6 +423,16 @@ def hstack(blocks: Sequence[ct.StateSpace]) -> ct.StateSpace:
     control.StateSpace
         One output, k inputs; the states of Gj are stacked in the order of `blocks`.
     """
+    if isinstance(blocks, (str, bytes)) or not hasattr(blocks, "__iter__"):
+        raise TypeError(f"blocks={blocks!r} must be a sequence of SISO StateSpace")
+    blocks = list(blocks)
+    if not blocks:
+        raise ValueError(f"{blocks=} must not be empty")
+    for i, b in enumerate(blocks):
+        if not isinstance(b, ct.StateSpace):
+            raise TypeError(f"blocks[{i}] must be a control.StateSpace, got {type(b)}")
+        if b.ninputs != 1 or b.noutputs != 1:
+            raise ValueError(f"blocks[{i}] must be SISO, got {b.noutputs}x{b.ninputs}")
     As = [b.A for b in blocks]
     A = sla.block_diag(*As) if sum(a.shape[0] for a in As) else np.zeros((0, 0))
     n = A.shape[0]
@@ -324,6 +477,12 @@ def sparse_realization(A: np.ndarray, B: np.ndarray,
     >>> round(float(Cr @ np.linalg.solve(-Ar, Br)), 6)  # DC gain 1e6 / 2 kept
     500000.0
     """
+    A, B, C = check_array("A", A, ndim=2), check_array("B", B, ndim=1), check_array("C", C, ndim=1)
+    if A.shape[1] != A.shape[0]:
+        raise ValueError(f"A.shape={A.shape} must be square")
+    for name, v in (("B", B), ("C", C)):
+        if v.size != A.shape[0]:
+            raise ValueError(f"{name}.shape={v.shape} must be ({A.shape[0]},) to match A")
     if A.shape[0] == 0:
         return A, B, C
     Ab, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
@@ -362,7 +521,10 @@ def freqresp_siso(sys: ct.StateSpace, s: ArrayLike) -> np.ndarray:
     >>> freqresp_siso(G, np.array([0.0, 1j])).round(12).tolist()
     [(1+0j), (0.5-0.5j)]
     """
-    s = np.asarray(s, dtype=complex).ravel()
+    if not isinstance(sys, ct.StateSpace):
+        raise TypeError(f"sys must be a control.StateSpace, got {type(sys)}")
+    check_model("sys", sys)
+    s = check_array("s", s, dtype=complex).ravel()
     A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)[:, :1]
     C, D = np.asarray(sys.C, dtype=float)[:1], complex(np.asarray(sys.D)[0, 0])
     if A.shape[0] == 0:

@@ -70,6 +70,34 @@ def _zero_u3(B3: float) -> U3NDC:
     return U3NDC(_ZERO, B3)
 
 
+def _check_siso(**systems: SisoLike) -> None:
+    """Validate SISO arguments by name (as_siso raises naming the one at fault)."""
+    for name, sys in systems.items():
+        as_siso(sys, name)
+
+
+def _ratio(num: SisoLike, den: SisoLike, names: str, ratio_kw: dict) -> ct.StateSpace:
+    """``siso_ratio(num, den)``, its errors prefixed by the arguments' names `names`."""
+    try:
+        return siso_ratio(num, den, **ratio_kw)
+    except ValueError as exc:
+        raise ValueError(f"{names}: {exc}") from None
+
+
+def _u3_or_zero(u3: U3NDC | None) -> U3NDC:
+    """`u3`, checked, or no U3 NDC (TNDC3 = 0, B3 = 0.2) for None."""
+    if u3 is None:
+        return _zero_u3(0.2)
+    if not isinstance(u3, U3NDC):
+        raise TypeError(f"u3={u3!r} must be a U3NDC or None")
+    return u3
+
+
+def _check_models(models: object) -> None:
+    if isinstance(models, (str, bytes)) or not hasattr(models, "__len__"):
+        raise TypeError(f"models={models!r} must be a sequence of SISO systems")
+
+
 def design_gdndc(P: SisoLike, C: SisoLike, CAS: SisoLike, limit: float = 0.0055,
                  u3: U3NDC | None = None, **ratio_kw: Any) -> GDNDC:
     """Gain-decreasing NDC (eq. 9-10): N11 = C/CAS - 1, so C/(1 + N11) = CAS for |u| <= limit.
@@ -98,9 +126,9 @@ def design_gdndc(P: SisoLike, C: SisoLike, CAS: SisoLike, limit: float = 0.0055,
     >>> round(float(nd.path.N.dcgain()), 6)
     9.0
     """
-    if u3 is None:
-        u3 = design_u3ndc(P, C, CAS)
-    N = siso_ratio(C, CAS, **ratio_kw) - _ONE
+    _check_siso(P=P, C=C, CAS=CAS)
+    u3 = design_u3ndc(P, C, CAS) if u3 is None else _u3_or_zero(u3)
+    N = _ratio(C, CAS, "C/CAS", ratio_kw) - _ONE
     return GDNDC(as_siso(C, "C"), u3, U1Path(minimal_realization(N), limit))
 
 
@@ -138,8 +166,9 @@ def design_gindc(P: SisoLike, C: SisoLike, P1: SisoLike, limit: float,
     >>> round(float(gi.path.N.dcgain()), 6)
     -0.5
     """
-    u3 = _zero_u3(0.2) if u3 is None else u3
-    N = siso_ratio(P1, P, **ratio_kw) - _ONE
+    _check_siso(P=P, C=C, P1=P1)
+    u3 = _u3_or_zero(u3)
+    N = _ratio(P1, P, "P1/P", ratio_kw) - _ONE
     return GINDC(as_siso(C, "C"), u3, U1Path(minimal_realization(N), limit))
 
 
@@ -185,7 +214,9 @@ def design_plr(P: SisoLike, C: SisoLike, models: Sequence[SisoLike], limits: Seq
     >>> [round(float(p.N.dcgain()), 6) for p in plr.paths]
     [-0.2, -0.3]
     """
-    u3 = _zero_u3(0.2) if u3 is None else u3
+    _check_siso(P=P, C=C)
+    _check_models(models)
+    u3 = _u3_or_zero(u3)
     check_limits(limits, u3.B3)
     if len(models) != len(limits):
         raise ValueError(f"models has {len(models)} entries but limits has {len(limits)} (m)")
@@ -232,7 +263,9 @@ def design_plrqc(P: SisoLike, C: SisoLike, models: Sequence[SisoLike],
     >>> round(float(q.paths[-1].N.dcgain()), 6)  # 10/2 - 0.8
     4.2
     """
-    u3 = _zero_u3(0.2) if u3 is None else u3
+    _check_siso(P=P, C=C, quiescent=quiescent)
+    _check_models(models)
+    u3 = _u3_or_zero(u3)
     check_limits(limits, u3.B3)
     if len(models) + 1 != len(limits):
         raise ValueError(f"models has {len(models)} entries, limits {len(limits)}: "
@@ -240,7 +273,7 @@ def design_plrqc(P: SisoLike, C: SisoLike, models: Sequence[SisoLike],
     P = as_siso(P, "P")
     Ns = _plr_paths(P, models, limits, ratio_kw)
     prev = siso_ratio(models[-1], P, **ratio_kw) if models else _ONE
-    Nq = siso_ratio(C, quiescent, **ratio_kw) - prev
+    Nq = _ratio(C, quiescent, "C/quiescent", ratio_kw) - prev
     Ns.append(minimal_realization(Nq))
     paths = tuple(U1Path(N, lim) for N, lim in zip(Ns, limits, strict=True))
     return PLRQC(as_siso(C, "C"), u3, paths)

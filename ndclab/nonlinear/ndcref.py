@@ -8,6 +8,7 @@ from numpy.typing import ArrayLike
 
 from ndclab.nonlinear import mechanism_kernel as MK
 from ndclab.nonlinear.architectures import Architecture
+from ndclab.nonlinear.lti import check_array
 from ndclab.nonlinear.ndcsim import (
     Plant,
     channel_gains,
@@ -142,7 +143,7 @@ def reference_simulation(arch: Architecture, plant: Plant, d: ArrayLike, fs: flo
     """
     if method not in ("input_output_response", "loop"):
         raise ValueError(f"method={method!r} must be 'input_output_response' or 'loop'")
-    d = np.asarray(d, dtype=float)
+    d = check_array("d", d, ndim=1, min_size=1)
     sys = reference_nlsys(arch, plant, fs, gains)
     if method == "loop":
         x, out = np.zeros(sys.nstates), np.empty((2, d.size))

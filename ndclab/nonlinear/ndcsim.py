@@ -36,7 +36,7 @@ from ndclab.nonlinear import _ndc_kernel as K
 from ndclab.nonlinear import mechanism_kernel as MK
 from ndclab.nonlinear.architectures import Architecture, as_siso
 from ndclab.nonlinear.limitcycle import LimitCycle, detect_limit_cycle
-from ndclab.nonlinear.lti import freqresp_siso, sparse_realization
+from ndclab.nonlinear.lti import check_array, check_real, freqresp_siso, sparse_realization
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -147,8 +147,8 @@ def discretize_bank(arch: Architecture, fs: float, gains: ArrayLike | None = Non
     Bank
         The stacked sparse realisation of [C, N11..N1m, TNDC3] and the algebraic-loop data.
     """
-    if not np.isfinite(fs) or fs <= 0:
-        raise ValueError(f"{fs=} must be positive")
+    kg = channel_gains(arch, gains)
+    check_real("fs", fs, positive=True)
     Ts = 1.0 / fs
     blocks = tustin_blocks(arch, Ts)
     n = np.array([b.nstates for b in blocks], dtype=np.int64)
@@ -173,7 +173,6 @@ def discretize_bank(arch: Architecture, fs: float, gains: ArrayLike | None = Non
         band[r] = [A[r, r - 1] if r else 0.0, A[r, r], A[r, r + 1] if r + 1 < N else 0.0]
     lims = arch.limits.astype(float)
     bp = np.sort(np.concatenate([-lims, lims]))
-    kg = np.ones(len(blocks)) if gains is None else np.asarray(gains, dtype=float)
     hb = _h(bp, D, lims, kg)
     _check_well_posed(bp, hb, 1.0 + float(D[-1]))
     return Bank(A, band, banded, cols, B, Cv, D, n, offsets, blk, lims, bp, hb,
@@ -258,9 +257,12 @@ class Result:
         f_hz, psd : numpy.ndarray
             Frequencies (Hz, from 0) and the one-sided PSD (unit^2/Hz), same length.
         """
+        if not isinstance(signal, str):
+            raise TypeError(f"{signal=} must be 'y', 'u' or 'd'")
         x = {"y": self.y, "u": self.u, "d": self.d}.get(signal)
         if x is None:
             raise ValueError(f"{signal=} must be 'y', 'u' or 'd'")
+        check_real("resolution_hz", resolution_hz, positive=True)
         nper = min(x.size, int(round(self.fs / resolution_hz)))
         return sps.welch(x, fs=self.fs, nperseg=nper, detrend="constant")
 
@@ -355,18 +357,26 @@ def zoh_plant(plant: ct.StateSpace | ct.TransferFunction,
 
 def _disturbance(n: int, d_rms: float, rng, d) -> np.ndarray:
     if d is not None:
-        d = np.asarray(d, dtype=float)
+        d = check_array("d", d, finite=False, min_size=1)
         if d.shape != (n,):
             raise ValueError(f"d has shape {d.shape}, expected ({n},)")
         if not np.all(np.isfinite(d)):
             raise ValueError("d must be finite")
         return d.copy()
-    if not np.isfinite(d_rms) or d_rms < 0:
+    if check_real("d_rms", d_rms) < 0:
         raise ValueError(f"{d_rms=} must be non-negative")
     if d_rms == 0:
         return np.zeros(n)
-    rng = np.random.default_rng(rng) if not isinstance(rng, np.random.Generator) else rng
     return d_rms * rng.standard_normal(n)
+
+
+def _generator(rng: np.random.Generator | int | None) -> np.random.Generator:
+    if isinstance(rng, np.random.Generator):
+        return rng
+    try:
+        return np.random.default_rng(rng)
+    except (TypeError, ValueError):
+        raise TypeError(f"{rng=} must be a numpy Generator, a seed or None") from None
 
 
 def channel_gains(arch: Architecture, gains: ArrayLike | None) -> np.ndarray:
@@ -384,9 +394,12 @@ def channel_gains(arch: Architecture, gains: ArrayLike | None) -> np.ndarray:
     numpy.ndarray
         The gains as floats, shape (m+2,).
     """
+    if not isinstance(arch, Architecture):
+        raise TypeError(f"arch={arch!r} must be an Architecture (GDNDC, GINDC, PLR, PLRQC or "
+                        "LinearLoop)")
     if gains is None:
         return np.ones(arch.m + 2)
-    g = np.asarray(gains, dtype=float)
+    g = check_array("gains", gains)
     if g.shape != (arch.m + 2,):
         raise ValueError(f"gains has shape {g.shape}, expected ({arch.m + 2},)")
     return g
@@ -436,14 +449,16 @@ def simulate(arch: Architecture, plant: Plant, *, duration_s: float = 8.0, fs: f
     >>> r.y.shape, r.diverged
     ((1000,), False)
     """
-    if not np.isfinite(duration_s) or duration_s <= 0:
-        raise ValueError(f"{duration_s=} must be positive")
-    if not np.isfinite(blowup) or blowup <= 0:
-        raise ValueError(f"{blowup=} must be positive")
+    check_real("duration_s", duration_s, positive=True)
+    check_real("blowup", blowup, positive=True)
+    if label is not None and not isinstance(label, str):
+        raise TypeError(f"{label=} must be a str or None")
     kg = channel_gains(arch, gains)
     bank = discretize_bank(arch, fs, kg)
     n = int(round(duration_s * fs)) if d is None else int(np.size(d))
-    dist = _disturbance(n, d_rms, rng, d)
+    if d is None and n < 1:
+        raise ValueError(f"{duration_s=} is shorter than one sample at {fs=}")
+    dist = _disturbance(n, d_rms, _generator(rng), d)
     y, u = np.zeros(n), np.zeros(n)
     b = np.zeros((arch.m + 1, n))
     args = (bank.A, bank.band, bank.banded, bank.cols, bank.B, bank.Cv, bank.D, bank.blk,
@@ -488,10 +503,23 @@ def simulate_batch(archs: Mapping[str, Architecture], plant: Plant, *,
     dict
         ``{(name, key): Result}``, labelled ``"name @ key"``.
     """
-    rng = np.random.default_rng(rng) if not isinstance(rng, np.random.Generator) else rng
+    if not isinstance(archs, Mapping) or not archs:
+        raise (ValueError if isinstance(archs, Mapping) else TypeError)(
+            f"archs={archs!r} must be a non-empty mapping of names to Architectures")
+    for name, arch in archs.items():
+        if not isinstance(arch, Architecture):
+            raise TypeError(f"archs[{name!r}]={arch!r} must be an Architecture")
+    if isinstance(levels, (str, bytes)) or not hasattr(levels, "__iter__"):
+        raise TypeError(f"levels={levels!r} must be a sequence or a mapping of RMS values")
+    rng = _generator(rng)
     table = dict(levels) if isinstance(levels, Mapping) else {lev: lev for lev in levels}
-    fs = kw.get("fs", 5000.0)
-    n = int(round(kw.get("duration_s", 8.0) * fs))
+    if not table:
+        raise ValueError(f"levels={levels!r} must not be empty")
+    for key, rms in table.items():
+        if check_real(f"levels[{key!r}]", rms) < 0:
+            raise ValueError(f"levels[{key!r}]={rms!r} must be non-negative")
+    fs = check_real("fs", kw.get("fs", 5000.0), positive=True)
+    n = int(round(check_real("duration_s", kw.get("duration_s", 8.0), positive=True) * fs))
     out = {}
     for key, rms in table.items():
         d = _disturbance(n, float(rms), rng, None)
@@ -537,6 +565,7 @@ def spectral_feedback_db(result: Result, plant: ct.StateSpace | ct.TransferFunct
     if not isinstance(result, Result):
         raise TypeError(f"result must be a Result, got {type(result)}")
     P = as_siso(plant, "plant")
+    check_real("resolution_hz", resolution_hz, positive=True)
     f, syy = result.spectrum("y", resolution_hz)
     _, sdd = result.spectrum("d", resolution_hz)
     f, syy, sdd = f[1:], syy[1:], sdd[1:]

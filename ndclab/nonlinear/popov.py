@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import minimize_scalar
 
 from ndclab.nonlinear.charloci import check_omega, default_omega, eval_ss, minimal_realization
+from ndclab.nonlinear.lti import check_model, check_real
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -143,6 +144,11 @@ def critical_frequencies(G: ct.StateSpace | ct.TransferFunction) -> np.ndarray:
     >>> bool(np.any(np.isclose(w, 3 ** 0.5, rtol=1e-9)))
     True
     """
+    if not isinstance(G, (ct.StateSpace, ct.TransferFunction)):
+        raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
+    check_model("G", G)
     tf = ct.tf(G)
     num = np.atleast_1d(np.squeeze(tf.num[0][0])).astype(float)
     den = np.atleast_1d(np.squeeze(tf.den[0][0])).astype(float)
@@ -200,9 +206,8 @@ def popov_criterion(G: ct.StateSpace | ct.TransferFunction, k: float, *,
         raise TypeError(f"G must be a control StateSpace or TransferFunction, not {type(G)}")
     if G.ninputs != 1 or G.noutputs != 1:
         raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
-    k = float(k)
-    if not (np.isfinite(k) and k > 0):
-        raise ValueError(f"{k=} must be positive and finite")
+    check_model("G", G)
+    k = check_real("k", k, positive=True)
     S = minimal_realization(G)
     poles = np.linalg.eigvals(S.A) if S.nstates else np.zeros(0)
     if np.any(poles.real >= 0):

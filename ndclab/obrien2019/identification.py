@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
+from ndclab.obrien2019 import _checks
 from ndclab.obrien2019.voicecoil import Mechanism, as_generator, simulate_open_loop
 
 if TYPE_CHECKING:
@@ -71,14 +72,16 @@ def identify_at_rms(mech: Mechanism, rms_v: float, *, rng: np.random.Generator |
 
     if not isinstance(mech, Mechanism):
         raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
-    if not (np.isfinite(rms_v) and rms_v > 0):
-        raise ValueError(f"{rms_v=} must be positive")
-    if not (np.isfinite(fs) and fs > 0):
-        raise ValueError(f"{fs=} must be positive")
-    if not (np.isfinite(duration_s) and duration_s > 0):
-        raise ValueError(f"{duration_s=} must be positive")
+    _checks.real(rms_v, "rms_v", "positive")
+    _checks.real(fs, "fs", "positive")
+    _checks.real(duration_s, "duration_s", "positive")
+    if nperseg is not None:
+        _checks.integer(nperseg, "nperseg")
+    _checks.flag(saturate, "saturate")
     gen = as_generator(rng)
     n = int(round(duration_s * fs))
+    if n < 16:
+        raise ValueError(f"{duration_s=} at {fs=} gives {n} samples; need at least 16")
     seg = min(n, int(round(fs / 2))) if nperseg is None else int(nperseg)
     m = mech if saturate else replace(mech, u_limit_v=np.inf)
     u = float(rms_v) * gen.standard_normal(n)
@@ -91,11 +94,14 @@ def _band_db(est, f_band) -> float:
     return float(np.mean(20.0 * np.log10(np.abs(est.H[k]))))
 
 
-def _check_band(f_band) -> tuple[float, float]:
-    lo, hi = (float(v) for v in f_band)
-    if not (0 < lo < hi and np.isfinite(hi)):
-        raise ValueError(f"{f_band=} must be (f_lo, f_hi) with 0 < f_lo < f_hi")
-    return lo, hi
+def _check_band(f_band, name: str = "f_band") -> tuple[float, float]:
+    if not isinstance(f_band, tuple | list | np.ndarray) or not all(
+            isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
+            for v in f_band):
+        raise TypeError(f"{name}={f_band!r} must be a pair (f_lo, f_hi) of real numbers")
+    if len(f_band) != 2 or not (0 < f_band[0] < f_band[1] < np.inf):  # NaN fails too
+        raise ValueError(f"{name}={f_band!r} must be (f_lo, f_hi) with 0 < f_lo < f_hi")
+    return float(f_band[0]), float(f_band[1])
 
 
 def choose_eps1(mech: Mechanism, *, rng: np.random.Generator | int, tol_db: float = 6.0,
@@ -145,11 +151,11 @@ def choose_eps1(mech: Mechanism, *, rng: np.random.Generator | int, tol_db: floa
     >>> bool(0.03 < e < 0.06)
     True
     """
-    if not (np.isfinite(tol_db) and tol_db > 0):
-        raise ValueError(f"{tol_db=} must be positive")
-    grid = np.sort(np.asarray(rms_grid, dtype=float))
-    if grid.size < 2 or np.any(~(grid > 0)):
-        raise ValueError(f"{rms_grid=} must hold at least two positive rms values")
+    _checks.real(tol_db, "tol_db", "positive")
+    _checks.real(ref_rms, "ref_rms", "positive")
+    grid = np.sort(_checks.array(rms_grid, "rms_grid"))
+    if grid.ndim != 1 or grid.size < 2 or np.any(~(grid > 0)):
+        raise ValueError(f"{rms_grid=} must hold at least two positive rms values (1-D)")
     band = _check_band(f_band)
     gen = as_generator(rng)
     ref = _band_db(identify_at_rms(mech, ref_rms, rng=gen, fs=fs, duration_s=duration_s), band)
@@ -234,9 +240,12 @@ def fit_diminishing_models(mech: Mechanism, *, rng: np.random.Generator | int,
     >>> dm.gain_db[0] > dm.gain_db[1], len(dm.models)
     (True, 2)
     """
-    levels = tuple(float(r) for r in rms_v)
-    if not levels or any(not (r > 0) for r in levels):
-        raise ValueError(f"{rms_v=} must be positive rms values")
+    if not isinstance(mech, Mechanism):
+        raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
+    arr = _checks.array(rms_v, "rms_v")
+    if arr.ndim != 1 or arr.size == 0 or np.any(~(arr > 0)):
+        raise ValueError(f"{rms_v=} must be positive rms values (1-D, not empty)")
+    levels = tuple(float(r) for r in arr)
     if any(a <= b for a, b in zip(levels[:-1], levels[1:], strict=False)):
         raise ValueError(f"{rms_v=} must be strictly decreasing")
     band = _check_band(f_band)
@@ -345,12 +354,18 @@ def modulus_shape(est: FrfEstimate, reference: FrfEstimate | control.LTI, *,
         raise TypeError(f"est must be an FrfEstimate, got {type(est).__name__}")
     if est.H.ndim != 1:
         raise ValueError(f"est must be single-output, got H.shape={est.H.shape}")
-    bands = [_check_band(b) for b in (deficit_band, slope_band, hf_band)]
+    if isinstance(reference, control.LTI) and (reference.ninputs, reference.noutputs) != (1, 1):
+        raise ValueError(f"reference must be SISO, got {reference.noutputs}x{reference.ninputs}")
+    if isinstance(reference, FrfEstimate) and reference.H.ndim != 1:
+        raise ValueError(f"reference must be single-output, got H.shape={reference.H.shape}")
+    names = ("deficit_band", "slope_band", "hf_band")
+    bands = [_check_band(b, n) for b, n in zip((deficit_band, slope_band, hf_band), names,
+                                                strict=True)]
     sel = []
-    for b in bands:
+    for b, name in zip(bands, names, strict=True):
         k = (est.freq_hz >= b[0]) & (est.freq_hz <= b[1])
         if np.count_nonzero(k) < 2:
-            raise ValueError(f"band {b} holds fewer than two frequencies of est")
+            raise ValueError(f"{name}={b} holds fewer than two frequencies of est")
         sel.append(k)
     mag = 20.0 * np.log10(np.abs(est.H))
     d_k = _ref_db(reference, est, sel[0]) - mag[sel[0]]

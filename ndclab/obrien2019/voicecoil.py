@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike
 
 from ndclab.nonlinear import mechanism_kernel as _mk
 from ndclab.nonlinear.loopfactors import zpk_hz
+from ndclab.obrien2019 import _checks
 
 __all__ = [
     "as_generator",
@@ -121,16 +122,21 @@ class Mechanism:
     def __post_init__(self):
         for name in ("mass_kg", "damping_ns_per_m", "force_per_volt", "sensor_v_per_m",
                      "u_limit_v", "max_substep_s", "stribeck_m_per_s"):
-            val = getattr(self, name)
-            if not (float(val) > 0.0):
-                raise ValueError(f"{name}={val!r} must be positive")
+            _checks.real(getattr(self, name), name, "positive", inf_ok=name == "u_limit_v")
         for name in ("spring_n_per_m", "friction_n", "breakaway_n", "presliding_n_per_m"):
-            val = getattr(self, name)
-            if not (np.isfinite(val) and float(val) >= 0.0):
-                raise ValueError(f"{name}={val!r} must be non-negative and finite")
+            _checks.real(getattr(self, name), name, "non-negative")
         if self.breakaway_n < self.friction_n:
             raise ValueError(f"breakaway_n={self.breakaway_n!r} must be >= "
                              f"friction_n={self.friction_n!r}")
+        for name in ("rest_zeros", "rest_poles"):
+            items = getattr(self, name)
+            if not isinstance(items, tuple | list):
+                raise TypeError(f"{name}={items!r} must be a tuple of f_hz or (f_hz, zeta)")
+            for item in items:
+                if isinstance(item, tuple) and len(item) != 2:
+                    raise ValueError(f"{name} item {item!r} must be f_hz or (f_hz, zeta)")
+                for x in item if isinstance(item, tuple) else (item,):
+                    _checks.real(x, f"{name} item", "positive")
 
     def rest_of_plant(self) -> control.StateSpace:
         """Return R(s): sensor lag, helical-spring pair and high-frequency modes (unity DC gain).
@@ -202,8 +208,7 @@ class Mechanism:
         >>> int(p[1]), Mechanism().initial_state().shape
         (4, (10,))
         """
-        if not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"{dt=} must be positive")
+        _checks.real(dt, "dt", "positive")
         nsub = max(1, int(np.ceil(dt / self.max_substep_s - 1e-9)))
         Rd = control.c2d(self.rest_of_plant(), dt / nsub, "zoh")
         nr = Rd.nstates
@@ -276,13 +281,10 @@ def simulate_open_loop(mech: Mechanism, u: ArrayLike, fs: float) -> np.ndarray:
     """
     if not isinstance(mech, Mechanism):
         raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
-    if not (np.isfinite(fs) and fs > 0):
-        raise ValueError(f"{fs=} must be positive")
-    u = np.ascontiguousarray(np.asarray(u, dtype=float))
-    if u.ndim != 1:
-        raise ValueError(f"u must be one-dimensional, got shape {u.shape}")
-    if not np.all(np.isfinite(u)):
-        raise ValueError("u must be finite")
+    _checks.real(fs, "fs", "positive")
+    u = np.ascontiguousarray(_checks.array(u, "u"))
+    if u.ndim != 1 or u.size == 0:
+        raise ValueError(f"u must be one-dimensional and not empty, got shape {u.shape}")
     dt = 1.0 / float(fs)
     y, _ = _mk.mech_run(mech.initial_state(), u, mech.params_array(dt), dt)
     return y
@@ -312,9 +314,8 @@ class InputDomains:
     act: float = 0.2
 
     def __post_init__(self):
-        if not (np.isfinite(self.act) and self.act > 0):
-            raise ValueError(f"act={self.act!r} must be positive")
-        if not (0.0 < self.eps1 < self.act):
+        _checks.real(self.act, "act", "positive")
+        if not (0.0 < _checks.real(self.eps1, "eps1") < self.act):
             raise ValueError(f"eps1={self.eps1!r} must satisfy 0 < eps1 < act={self.act!r}")
 
     def classify(self, u: ArrayLike) -> np.ndarray:
@@ -336,9 +337,7 @@ class InputDomains:
         >>> InputDomains(0.05, 0.2).classify([0.01, -0.1, 0.3, 0.05])
         array([1, 2, 3, 1], dtype=int8)
         """
-        a = np.abs(np.asarray(u, dtype=float))
-        if not np.all(np.isfinite(a)):
-            raise ValueError("u must be finite")
+        a = np.abs(_checks.array(u, "u"))
         out = np.full(a.shape, 2, dtype=np.int8)
         out[a <= self.eps1] = 1
         out[a > self.act] = 3
@@ -379,6 +378,8 @@ def as_generator(rng: np.random.Generator | int) -> np.random.Generator:
     if isinstance(rng, np.random.Generator):
         return rng
     if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
+        if rng < 0:
+            raise ValueError(f"rng={rng!r} must be a non-negative seed")
         return np.random.default_rng(int(rng))
     raise TypeError(f"rng must be a numpy Generator or an int seed, got {type(rng).__name__}")
 
@@ -420,8 +421,7 @@ def disturbance_rms(level: int, fs: float = _FS_REF) -> float:
         raise TypeError(f"level must be an int 0-4, got {level!r}")
     if not 0 <= int(level) < len(DISTURBANCE_LEVELS_VRMS):
         raise ValueError(f"{level=} must be 0, 1, 2, 3 or 4")
-    if not (np.isfinite(fs) and fs > 0):
-        raise ValueError(f"{fs=} must be positive")
+    _checks.real(fs, "fs", "positive")
     return float(DISTURBANCE_LEVELS_VRMS[int(level)] * np.sqrt(fs / _FS_REF))
 
 
@@ -446,6 +446,13 @@ def disturbance_levels(levels: Iterable[int] = (0, 1, 2, 3, 4),
     >>> disturbance_levels((0, 4))
     {0: 0.01, 4: 0.7}
     """
+    if isinstance(levels, str) or not isinstance(levels, Iterable):
+        raise TypeError(f"levels={levels!r} must be an iterable of ints 0-4")
+    levels = tuple(levels)
+    if not levels:
+        raise ValueError(f"{levels=} must not be empty")
+    for lev in levels:
+        _checks.integer(lev, "levels item", 0, len(DISTURBANCE_LEVELS_VRMS) - 1)
     return {int(lev): disturbance_rms(lev, fs) for lev in levels}
 
 
@@ -474,7 +481,6 @@ def disturbance(level: int, n: int, fs: float, rng: np.random.Generator | int) -
     >>> d.shape, round(float(d.std()), 2)
     ((50000,), 0.1)
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-        raise ValueError(f"{n=} must be a non-negative int")
+    _checks.integer(n, "n", 0)
     sigma = disturbance_rms(level, fs)
     return sigma * as_generator(rng).standard_normal(int(n))

@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 from ndclab.lazy import lazy_attributes
 
 #: the submodules of the room
-_SUBMODULES = ("apparatus", "controllers", "ecp205", "hardware", "plots", "reference_loop", "run",
-               "signals", "trajectory", "units", "zoh")
+_SUBMODULES = ("apparatus", "controllers", "ecp205", "feedforward", "hardware", "plots",
+               "reference_loop", "run", "signals", "style", "trajectory", "units", "zoh")
 
 #: name -> submodule that defines it
 _NAMES = {
@@ -26,6 +26,10 @@ _NAMES = {
     "OpenLoop": "controllers",
     "StateFeedback": "controllers",
     "general_form_from_continuous": "controllers",
+    "Feedforward": "feedforward",
+    "STYLE": "style",
+    "use_style": "style",
+    "cycloid": "trajectory",
     "DISK_PARTS": "ecp205",
     "KAKTKP": "ecp205",
     "KC": "ecp205",
@@ -90,11 +94,13 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
         apparatus,
         controllers,
         ecp205,
+        feedforward,
         hardware,
         plots,
         reference_loop,
         run,
         signals,
+        style,
         trajectory,
         units,
         zoh,
@@ -131,6 +137,9 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
         plant_ss,
         plant_tf_modal,
     )
+    from ndclab.rig.feedforward import (  # noqa: F401
+        Feedforward,
+    )
     from ndclab.rig.hardware import (  # noqa: F401
         DISTURBANCE_NM_PER_V,
         UNIT_TOLERANCES,
@@ -164,9 +173,11 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
         SIGNAL_LABELS,
         signal_label,
     )
+    from ndclab.rig.style import STYLE, use_style  # noqa: F401
     from ndclab.rig.trajectory import (  # noqa: F401
         KINDS,
         Trajectory,
+        cycloid,
         dwell,
         impulse,
         ramp,

@@ -36,6 +36,7 @@ from __future__ import annotations
 import difflib
 import itertools
 import math
+import os
 import re
 import warnings
 from collections.abc import Iterable, Sequence
@@ -381,9 +382,18 @@ def _positive(name: str, value: Any) -> float | None:
     return float(value)
 
 
+def check_path(path: Any) -> Path:
+    """`path` as a Path; TypeError unless it is a str or an os.PathLike."""
+    if not isinstance(path, str | os.PathLike):
+        raise TypeError(f"path={path!r} must be a str or a pathlib.Path")
+    return Path(path)
+
+
 def _required(require: str | Sequence[str] | None) -> tuple[str, ...] | None:
     if require is None:
         return None
+    if not isinstance(require, str) and not hasattr(require, "__iter__"):
+        raise TypeError(f"require={require!r} must be a signal name or a sequence of them")
     names = [require] if isinstance(require, str) else list(require)
     out = []
     for name in names:
@@ -449,7 +459,7 @@ def read(
             raise ValueError(f"pass Ts= or sample_every=, not both ({Ts=}, {sample_every=})")
         Ts = int(sample_every) * servo
     wanted = _required(require)
-    path = Path(path)
+    path = check_path(path)
     where = repr(str(path))
     with path.open(encoding="utf-8-sig", errors="replace") as fh:
         pre, first, lineno, raw = _header(fh, where)

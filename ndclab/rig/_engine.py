@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ndclab.rig import _kernels
+from ndclab.rig._checks import real_array
 from ndclab.rig.controllers import Callback, CompiledController
 from ndclab.rig.ecp205 import KE
 from ndclab.rig.hardware import DISTURBANCE_NM_PER_V, Disturbance
@@ -45,6 +46,8 @@ class Setup:
         if not isinstance(trajectory, Trajectory):
             raise TypeError(f"trajectory={trajectory!r} must be an ndclab.rig.Trajectory")
         T = trajectory.duration_s if duration_s is None else duration_s
+        if isinstance(T, bool) or not isinstance(T, int | float):
+            raise TypeError(f"duration_s={duration_s!r} must be a real number or None")
         if not (isinstance(T, int | float) and math.isfinite(T) and T > 0):
             raise ValueError(f"duration_s={duration_s!r} must be positive")
         if isinstance(sample_every, bool) or not isinstance(sample_every, int):
@@ -56,6 +59,11 @@ class Setup:
         n_disks = rig.params.n_disks
         if disturbance is not None and disturbance.disk > n_disks:
             raise ValueError(f"disturbance disk={disturbance.disk} but config={rig.config}")
+        if isinstance(clamp, str) or not hasattr(clamp, "__iter__"):
+            raise TypeError(f"clamp={clamp!r} must be a sequence of disk numbers")
+        clamp = tuple(clamp)
+        if any(isinstance(d, bool) or not isinstance(d, int | np.integer) for d in clamp):
+            raise TypeError(f"clamp={clamp!r} must hold ints (disk numbers)")
         clamp = tuple(int(d) for d in clamp)
         for d in clamp:
             if d not in range(1, n_disks + 1):
@@ -63,7 +71,7 @@ class Setup:
         n = max(1, int(round(T / rig.Ts)))
         x = np.zeros(3)
         if initial_counts is not None:
-            arr = np.asarray(initial_counts, dtype=float).ravel()
+            arr = real_array(initial_counts, "initial_counts").ravel()
             if arr.shape[0] != n_disks or not np.all(np.isfinite(arr)):
                 raise ValueError(f"initial_counts={initial_counts!r} needs {n_disks} finite values")
             x[:n_disks] = arr

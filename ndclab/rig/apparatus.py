@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.rig._checks import real_array
 from ndclab.rig._engine import Setup, execute, run_callback
 from ndclab.rig.controllers import Callback, CompiledController, Controller, compile_controller
 from ndclab.rig.ecp205 import (
@@ -95,6 +96,8 @@ class Rig:
     coulomb_nm: tuple[float, float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.Ts, int | float):
+            raise TypeError(f"Ts={self.Ts!r} must be a real number")
         if isinstance(self.Ts, bool) or not (isinstance(self.Ts, int | float)
                                              and math.isfinite(self.Ts) and self.Ts > 0):
             raise ValueError(f"Ts={self.Ts!r} must be positive")
@@ -151,7 +154,9 @@ class Rig:
         >>> r.drive_torque_nm([0.1, 5.0, -5.0]).round(4).tolist()
         [0.07, 1.0, -1.0]
         """
-        v = np.asarray(control_v, dtype=float)
+        v = real_array(control_v, "control_v")
+        if speed_counts_s is not None:
+            speed_counts_s = real_array(speed_counts_s, "speed_counts_s")
         torque = v / (KS * KC) * self.params.khw / KE
         lim = self.imperfections.drive_torque_limit_nm
         if lim is None:
@@ -159,7 +164,11 @@ class Rig:
         w0 = self.imperfections.drive_no_load_speed_rad_s
         if w0 is None or speed_counts_s is None:
             return np.clip(torque, -lim, lim)
-        w = np.broadcast_to(np.asarray(speed_counts_s, dtype=float), torque.shape) / KE
+        try:
+            w = np.broadcast_to(speed_counts_s, torque.shape) / KE
+        except ValueError:
+            raise ValueError(f"speed_counts_s of shape {speed_counts_s.shape} does not match "
+                             f"control_v of shape {torque.shape}") from None
         motoring = torque * w > 0
         cap = np.where(motoring, lim * np.clip(1.0 - np.abs(w) / w0, 0.0, 1.0), lim)
         return np.clip(torque, -cap, cap)
@@ -323,26 +332,33 @@ class Rig:
         TypeError
             If an item is a `Callback` (it cannot run in a batch).
         """
+        if isinstance(items, str) or not hasattr(items, "__iter__"):
+            raise TypeError(f"items={items!r} must be a sequence of controllers or PlantParams")
         items = list(items)
         if not items:
-            raise ValueError("items must not be empty")
+            raise ValueError("items=[] must not be empty")
         setup = Setup.make(self, trajectory, duration_s, disturbance, sample_every,
                             initial_counts, clamp)
         n = self.params.n_disks
         if all(isinstance(p, PlantParams) for p in items):
             if controller is None or isinstance(controller, Callback):
-                raise ValueError("a batch of PlantParams needs one compiled `controller`")
+                raise ValueError(f"controller={controller!r}: a batch of PlantParams needs one "
+                                 "compiled controller")
             for p in items:
                 if p.config != self.config:
-                    raise ValueError(f"PlantParams config={p.config} differs from {self.config=}")
+                    raise ValueError(f"items: PlantParams config={p.config} differs from "
+                                     f"{self.config=}")
             cc = compile_controller(controller, self.Ts_control, n)
             self._check_compiled(controller, cc)
             return execute(self, setup, items, [cc] * len(items), [controller] * len(items))
         if controller is not None:
             raise ValueError("give either controllers as items or PlantParams with `controller`")
-        for c in items:
+        for k, c in enumerate(items):
             if isinstance(c, Callback):
-                raise TypeError("Callback controllers cannot run in a batch")
+                raise TypeError(f"items[{k}]={c!r}: Callback controllers cannot run in a batch")
+            if not callable(getattr(c, "compile", None)):  # the Controller protocol, fast
+                raise TypeError(f"items[{k}]={c!r} must be a controller (a PID, GeneralForm, "
+                                "StateFeedback, OpenLoop), or every item a PlantParams")
         ccs = [compile_controller(c, self.Ts_control, n) for c in items]
         for c, cc in zip(items, ccs, strict=True):
             self._check_compiled(c, cc)

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from ndclab.rig._checks import check_ts as _check_ts
+from ndclab.rig._checks import one_to_three as _one_to_three
+from ndclab.rig._checks import real as _real
+from ndclab.rig._checks import real_array as _real_array
+from ndclab.rig._checks import resolve_ts as _resolve_ts
 
 if TYPE_CHECKING:
     import control
@@ -28,38 +33,8 @@ __all__ = [
 MAX_ORDER = 7  #: highest polynomial order the ECP general-form dialog accepts.
 
 
-def _real(value: float, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise TypeError(f"{name}={value!r} must be a real number")
-    if not math.isfinite(value):
-        raise ValueError(f"{name}={value!r} must be finite")
-    return float(value)
-
-
-def _check_ts(Ts: float | None) -> float | None:
-    if Ts is None:
-        return None
-    Ts = _real(Ts, "Ts")
-    if not Ts > 0:
-        raise ValueError(f"{Ts=} must be positive")
-    return Ts
-
-
 def _check_encoder(encoder: int) -> int:
-    if isinstance(encoder, bool) or not isinstance(encoder, int | np.integer):
-        raise TypeError(f"encoder={encoder!r} must be an int")
-    if encoder not in (1, 2, 3):
-        raise ValueError(f"{encoder=} must be 1, 2 or 3")
-    return int(encoder)
-
-
-def _resolve_ts(own: float | None, Ts: float) -> float:
-    Ts = _check_ts(Ts)
-    if Ts is None:
-        raise ValueError("Ts=None: the sampling period must be given")
-    if own is not None and abs(own - Ts) > 1e-12 * Ts:
-        raise ValueError(f"controller Ts={own!r} differs from the rig's sampling period {Ts=}")
-    return Ts
+    return _one_to_three(encoder, "encoder")
 
 
 @dataclass(frozen=True)
@@ -103,6 +78,9 @@ class CompiledController:
         numpy.ndarray
             The initial controller state ``xc[0]``, shape ``(nc,)``.
         """
+        y0 = _real_array(y0, "y0")
+        if y0.shape != (3,) or not np.all(np.isfinite(y0)):
+            raise ValueError(f"y0={y0!r} must be 3 finite encoder readings")
         xc = np.zeros(self.Ac.shape[0])
         for i, e in enumerate(self.y_states):
             if e > 0:
@@ -125,6 +103,7 @@ class CompiledController:
         """
         import control
 
+        Ts = _resolve_ts(None, Ts)
         nc = self.Ac.shape[0]
         if nc == 0:
             return control.ss([], [], [], self.Dc.reshape(1, 4), Ts)
@@ -224,6 +203,7 @@ class PID:
             output (``"return"``).
         """
         Ts = _resolve_ts(self.Ts, Ts)
+        _one_to_three(n_disks, "n_disks")
         w = np.zeros(4)
         w[0], w[self.encoder] = 1.0, -1.0  # e = r - y
         kiT, kdT = self.ki * Ts, self.kd / Ts
@@ -245,6 +225,8 @@ class PID:
 
 
 def _poly(value: object, name: str) -> np.ndarray:
+    if value is None or isinstance(value, str | bytes):
+        raise TypeError(f"{name}={value!r} must be a sequence of real numbers")
     try:
         arr = np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError) as exc:
@@ -310,6 +292,7 @@ class GeneralForm:
             ``max(len(R), len(S), len(T)) - 1`` states; coefficients normalized by ``r0``.
         """
         _resolve_ts(self.Ts, Ts)
+        _one_to_three(n_disks, "n_disks")
         L = max(len(self.R), len(self.S), len(self.T))
         a, s, t = (np.pad(np.array(p), (0, L - len(p))) for p in (self.R, self.S, self.T))
         r0 = a[0]
@@ -382,6 +365,7 @@ class StateFeedback:
             `n_disks` states, the previous readings of encoders 1..`n_disks`.
         """
         Ts = _resolve_ts(self.Ts, Ts)
+        _one_to_three(n_disks, "n_disks")
         n = len(self.K) // 2
         if n != n_disks:
             raise ValueError(f"K has {len(self.K)} gains but the plant has {n_disks=} disks")
@@ -442,6 +426,7 @@ class OpenLoop:
         from ndclab.rig.ecp205 import KC, KS
 
         _resolve_ts(None, Ts)
+        _one_to_three(n_disks, "n_disks")
         scale = self.gain / (KS * KC) if self.volts else self.gain
         Dc = np.array([scale, 0.0, 0.0, 0.0])
         return CompiledController(
@@ -558,6 +543,7 @@ def compile_controller(controller: object, Ts: float, n_disks: int) -> CompiledC
     ValueError
         If it reads an encoder the plant does not have.
     """
+    _one_to_three(n_disks, "n_disks")
     if not callable(getattr(controller, "compile", None)):  # the Controller protocol, fast
         raise TypeError(
             f"controller={controller!r} must be a PID, GeneralForm, StateFeedback, OpenLoop "

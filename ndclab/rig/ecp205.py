@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ndclab.rig._checks import one_to_three, real_array
 from ndclab.rig.units import COUNTS_PER_REV
 
 if TYPE_CHECKING:
@@ -221,6 +222,7 @@ def manual_plant(config: int = 2, inertia: str = "nominal") -> PlantParams:
     >>> round(manual_plant(2, "double").J2 / p.J2, 2)
     1.82
     """
+    one_to_three(config, "config")
     if inertia not in ("nominal", "half", "double"):
         raise ValueError(f"inertia={inertia!r} must be 'nominal', 'half' or 'double'")
     khw = KHW_MANUAL
@@ -314,10 +316,7 @@ class UnitHardware:
     def __post_init__(self) -> None:
         for name, size in (("J_disk", 3), ("c_disk", 3), ("k_shaft", 2)):
             values = getattr(self, name)
-            try:
-                arr = np.asarray(values, dtype=float)
-            except (TypeError, ValueError):
-                raise TypeError(f"{name}={values!r} must be {size} real numbers") from None
+            arr = real_array(values, name)
             if arr.shape != (size,):
                 raise ValueError(f"{name}={values!r} must have {size} values")
             if not np.all(np.isfinite(arr)) or np.any(arr < 0):
@@ -356,8 +355,7 @@ class UnitHardware:
         >>> round(p.J1, 5), round(p.J2, 5), round(p.k1, 4)
         (0.01081, 0.01031, 1.3745)
         """
-        if isinstance(config, bool) or config not in DISK_PARTS:
-            raise ValueError(f"config={config!r} must be 1, 2 or 3")
+        config = one_to_three(config, "config")
         if inertia not in ("nominal", "half", "double"):
             raise ValueError(f"inertia={inertia!r} must be 'nominal', 'half' or 'double'")
         if inertia != "nominal" and config == 3:
@@ -402,6 +400,8 @@ def normalize_weights(weights: Iterable) -> tuple[tuple[int, int, float], ...]:
         If `weights` is not a sequence of triples.
     """
     try:
+        if isinstance(weights, str):
+            raise TypeError
         items = tuple(tuple(w) for w in weights)
     except TypeError:
         raise TypeError(f"weights={weights!r} must be a sequence of (disk, n, radius_m)") from None
@@ -431,8 +431,13 @@ def mount_weights(params: PlantParams, weights: Iterable) -> PlantParams:
     >>> round(mount_weights(manual_plant(3), ((1, 4, 0.09),)).J1, 6)  # 0.0024 + 0.016825
     0.019225
     """
-    for disk, n, radius in normalize_weights(weights):
-        params = params.with_weights(disk, n, radius)
+    if not isinstance(params, PlantParams):
+        raise TypeError(f"params={params!r} must be a PlantParams")
+    for w in normalize_weights(weights):
+        try:
+            params = params.with_weights(*w)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"weights entry {w!r}: {exc}") from None
     return params
 
 
@@ -552,6 +557,7 @@ def plant_tf_modal(config: int) -> dict[str, control.TransferFunction]:
     """
     import control
 
+    one_to_three(config, "config")
     s = np.array([1.0, 0.0])
     if config == 1:
         # Eq. 6.1-1i: theta/u = 1600 / (s (s + .83)).

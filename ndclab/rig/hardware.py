@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.rig._checks import one_to_three, real, real_array
 from ndclab.rig.ecp205 import DISK_PARTS, KAKTKP, NOMINAL_UNIT, UnitHardware
 from ndclab.rig.trajectory import Trajectory
 
@@ -115,7 +116,11 @@ class Imperfections:
             if not isinstance(value, bool | np.bool_):
                 raise TypeError(f"{name}={value!r} must be True or False")
             object.__setattr__(self, name, bool(value))
-        c = tuple(float(x) for x in np.broadcast_to(np.asarray(self.coulomb_nm, float), (3,)))
+        try:
+            c3 = np.broadcast_to(real_array(self.coulomb_nm, "coulomb_nm"), (3,))
+        except ValueError:
+            raise ValueError(f"coulomb_nm={self.coulomb_nm!r} must be one or 3 values") from None
+        c = tuple(float(x) for x in c3)
         object.__setattr__(self, "coulomb_nm", c)
         for name in ("breakaway_ratio", "cogging_nm", "ripple_fraction", "amp_lag_s",
                      "cogging_cycles_per_rev"):
@@ -184,7 +189,7 @@ class SafetyLimits:
     def __post_init__(self) -> None:
         for f in ("max_saturation_s", "max_speed_counts_s", "max_deflection_counts"):
             v = getattr(self, f)
-            if v is not None and not (isinstance(v, int | float) and v > 0):
+            if v is not None and not real(v, f) > 0:
                 raise ValueError(f"{f}={v!r} must be positive or None")
 
 
@@ -216,12 +221,9 @@ class Disturbance:
     trajectory: Trajectory | None = None
 
     def __post_init__(self) -> None:
-        if self.disk not in (1, 2, 3):
-            raise ValueError(f"disk={self.disk!r} must be 1, 2 or 3")
+        one_to_three(self.disk, "disk")
         for f in ("volts", "amplitude_v", "freq_hz", "cycles_per_rev", "phase_rad"):
-            v = getattr(self, f)
-            if not (isinstance(v, int | float) and math.isfinite(v)):
-                raise ValueError(f"{f}={v!r} must be a finite number")
+            real(getattr(self, f), f)
         if self.trajectory is not None and not isinstance(self.trajectory, Trajectory):
             raise TypeError(f"trajectory={self.trajectory!r} must be a Trajectory or None")
 
@@ -255,6 +257,10 @@ def draw_unit(unit: int | None) -> tuple[UnitHardware, np.ndarray]:
     """
     if unit is None:
         return NOMINAL_UNIT, np.ones(3)
+    if isinstance(unit, bool) or not isinstance(unit, int | np.integer):
+        raise TypeError(f"unit={unit!r} must be an int or None")
+    if unit < 0:
+        raise ValueError(f"unit={unit!r} must be a non-negative int (or None)")
     rng = np.random.default_rng(unit)
     tol = UNIT_TOLERANCES
     nom = NOMINAL_UNIT
@@ -286,7 +292,11 @@ def plant_coulomb(config: int, coulomb_nm: ArrayLike, factor: ArrayLike) -> np.n
     numpy.ndarray
         Shape ``(3,)``: the torques on the configuration's disks, 0 for the disks it lacks.
     """
-    parts = DISK_PARTS[config]
+    parts = DISK_PARTS[one_to_three(config, "config")]
+    for name, value in (("coulomb_nm", coulomb_nm), ("factor", factor)):
+        arr = real_array(value, name)
+        if arr.shape != (3,) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+            raise ValueError(f"{name}={value!r} must be 3 finite non-negative values")
     fc = np.zeros(3)
     for i, part in enumerate(parts):
         fc[i] = float(np.asarray(coulomb_nm, dtype=float)[i]) * float(np.asarray(factor)[part])

@@ -10,6 +10,7 @@ import numpy as np
 from matplotlib.ticker import NullFormatter
 from numpy.typing import ArrayLike
 
+from ndclab.rig._checks import flag, real_array
 from ndclab.rig.signals import signal_label
 
 if TYPE_CHECKING:
@@ -34,7 +35,15 @@ def _new_ax(ax: Axes | None) -> Axes:
     return ax
 
 
+def _run(run: Any) -> None:
+    # duck-typed: ndclab.rig.run imports this module (Run.plot)
+    if not (hasattr(run, "t") and callable(getattr(run, "signal", None))):
+        raise TypeError(f"run={run!r} must be an ndclab.rig.Run")
+
+
 def _signals(signals: str | Sequence[str]) -> list[str]:
+    if not isinstance(signals, str) and not hasattr(signals, "__iter__"):
+        raise TypeError(f"signals={signals!r} must be a signal name or a sequence of them")
     names = [signals] if isinstance(signals, str) else list(signals)
     if not names:
         raise ValueError(f"{signals=} must name at least one signal")
@@ -94,6 +103,8 @@ def plot_time(
     >>> len(ax.lines), ax.get_xlabel()
     (3, 'Time (s)')
     """
+    _run(run)
+    flag(remove_dc_bias, "remove_dc_bias")
     names = _signals(signals)
     ax = _new_ax(ax)
     for name in names:
@@ -107,7 +118,7 @@ def plot_time(
 
 def _sweep_frequency(run: Run, freq_hz: np.ndarray | None) -> np.ndarray:
     if freq_hz is not None:
-        f = np.asarray(freq_hz, dtype=float)
+        f = real_array(freq_hz, "freq_hz")
         if f.shape != run.t.shape:
             raise ValueError(f"freq_hz has shape {f.shape}, expected {run.t.shape} like run.t")
         return f
@@ -175,6 +186,8 @@ def plot_sweep(
     """
     if scale not in ("linear", "db"):
         raise ValueError(f"{scale=} must be 'linear' or 'db'")
+    _run(run)
+    flag(remove_dc_bias, "remove_dc_bias")
     names = _signals(signals)
     f = _sweep_frequency(run, freq_hz)
     ax = _new_ax(ax)
@@ -223,6 +236,10 @@ def plot_trajectory(traj: Trajectory, ax: Axes | None = None, n: int | None = No
     >>> len(plot_trajectory(step(500)).lines)
     1
     """
+    if not (hasattr(traj, "duration_s") and callable(getattr(traj, "sample", None))):
+        raise TypeError(f"traj={traj!r} must be an ndclab.rig.Trajectory")
+    if n is not None and (isinstance(n, bool) or not isinstance(n, int | np.integer)):
+        raise TypeError(f"n={n!r} must be an int or None")
     if n is None:
         fmax = max(traj.f0_hz, traj.f1_hz)
         n = int(min(200_000, max(2001, 40 * fmax * traj.duration_s)))
@@ -242,9 +259,11 @@ def _siso_response(sys: Any, omega: np.ndarray | None) -> tuple[np.ndarray, np.n
     At the system's own frequencies if `omega` is None.
     """
     if not isinstance(sys, control.LTI):
-        raise TypeError(f"sys={sys!r} must be a python-control LTI or FrequencyResponseData")
+        raise TypeError(f"sys_or_list: {sys!r} must be a python-control LTI or "
+                        "FrequencyResponseData")
     if sys.ninputs != 1 or sys.noutputs != 1:
-        raise ValueError(f"sys must be SISO, got {sys.noutputs} outputs x {sys.ninputs} inputs")
+        raise ValueError(f"sys_or_list: each system must be SISO, got {sys.noutputs} outputs x "
+                         f"{sys.ninputs} inputs")
     resp = control.frequency_response(sys, omega)
     return np.asarray(resp.omega, dtype=float), np.asarray(resp.complex).reshape(-1)
 
@@ -292,12 +311,14 @@ def plot_bode(
     (2, '', 'Phase (deg)')
     """
     systems = list(sys_or_list) if isinstance(sys_or_list, list | tuple) else [sys_or_list]
+    if not systems:
+        raise ValueError(f"sys_or_list={sys_or_list!r} must hold at least one system")
     if labels is not None and len(labels) != len(systems):
         raise ValueError(f"{len(labels)=} must equal the number of systems, {len(systems)}")
     omega = None
     if freq_hz is not None:
-        omega = 2.0 * np.pi * np.asarray(freq_hz, dtype=float)
-        if omega.ndim != 1 or not np.all(omega > 0):
+        omega = 2.0 * np.pi * real_array(freq_hz, "freq_hz")
+        if omega.ndim != 1 or omega.size == 0 or not np.all(omega > 0):
             raise ValueError("freq_hz must be a 1-D array of positive frequencies")
     result = ax
     if ax is None:
@@ -382,7 +403,13 @@ def plot_poles_hz(
     >>> np.round(np.sort(ax.lines[0].get_ydata()), 3).tolist()
     [-1.96, 1.96]
     """
-    sets = _pole_sets(poles_list)
+    try:
+        sets = _pole_sets(poles_list)
+        for p in sets:
+            _poles_rad_s(p)
+    except (TypeError, ValueError):
+        raise TypeError(f"poles_list={poles_list!r} must be poles (complex numbers) or "
+                        "python-control systems") from None
     if labels is not None and len(labels) != len(sets):
         raise ValueError(f"{len(labels)=} must equal the number of pole sets, {len(sets)}")
     ax = _new_ax(ax)

@@ -7,7 +7,8 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
-from ndclab.rig.controllers import Controller, compile_controller
+from ndclab.rig._checks import positive
+from ndclab.rig.controllers import Callback, Controller, compile_controller
 from ndclab.rig.ecp205 import plant_ss
 from ndclab.rig.hardware import Imperfections
 from ndclab.rig.trajectory import Trajectory
@@ -37,10 +38,16 @@ def closed_loop(rig: Rig, controller: Controller) -> control.StateSpace:
         Discrete (``dt = rig.Ts``) system with input ``r`` (counts) and outputs the disk
         positions ``y1..yn`` (counts, unquantized) and the effort ``u``.
     """
+    from ndclab.rig.apparatus import Rig
+
+    if not isinstance(rig, Rig):
+        raise TypeError(f"rig={rig!r} must be an ndclab.rig.Rig")
+    if isinstance(controller, Callback):
+        raise TypeError(f"controller={controller!r}: a Callback has no linear model to simulate")
     imp = rig.imperfections
     if imp != Imperfections.ideal() or rig.servo_multiple != 1:
-        raise ValueError("the ideal loop needs Imperfections.ideal() and servo_multiple=1, got "
-                         f"{imp!r} and servo_multiple={rig.servo_multiple}")
+        raise ValueError("rig: the ideal loop needs Imperfections.ideal() and servo_multiple=1, "
+                         f"got {imp!r} and servo_multiple={rig.servo_multiple}")
     n = rig.params.n_disks
     Ts = rig.Ts
     cc = compile_controller(controller, Ts, n)
@@ -89,6 +96,10 @@ def simulate_python_control(rig: Rig, controller: Controller, trajectory: Trajec
             "forced_response": control.forced_response}
     if method not in sims:
         raise ValueError(f"method={method!r} must be one of {sorted(sims)}")
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(f"trajectory={trajectory!r} must be an ndclab.rig.Trajectory")
+    if duration_s is not None:
+        positive(duration_s, "duration_s")
     loop = closed_loop(rig, controller)
     T = trajectory.duration_s if duration_s is None else duration_s
     t = np.arange(int(round(T / rig.Ts))) * rig.Ts

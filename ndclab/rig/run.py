@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ndclab.rig import _ecp_export
-from ndclab.rig._ecp_export import parse_numbers
+from ndclab.rig._checks import real_array
+from ndclab.rig._ecp_export import check_path, parse_numbers
 from ndclab.rig.signals import SIGNAL_ALIASES, SIGNAL_LABELS
 from ndclab.rig.trajectory import Trajectory
 
@@ -74,7 +75,7 @@ class Abort:
 
 
 def _float_array(name: str, value: Any, ndim: int) -> np.ndarray:
-    arr = np.array(value, dtype=float)  # a copy: never aliases the caller's array
+    arr = np.array(real_array(value, name))  # a copy: never aliases the caller's array
     if arr.ndim != ndim:
         raise ValueError(f"{name} must be {ndim}-D, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -195,7 +196,9 @@ class Run:
         numpy.ndarray
             Row ``i - 1`` of `encoders`, shape ``(n,)`` (a read-only view).
         """
-        if isinstance(i, bool) or not isinstance(i, int | np.integer) or not 1 <= i <= 3:
+        if isinstance(i, bool) or not isinstance(i, int | np.integer):
+            raise TypeError(f"encoder index i={i!r} must be an int")
+        if not 1 <= i <= 3:
             raise ValueError(f"encoder index i={i!r} must be 1, 2 or 3")
         return self.encoders[int(i) - 1]
 
@@ -214,6 +217,8 @@ class Run:
             The signal, shape ``(n,)`` (read-only): counts for positions, volts for
             ``control`` and ``disturbance``.
         """
+        if not isinstance(name, str):
+            raise TypeError(f"signal={name!r} must be a signal name (a str)")
         key = SIGNAL_ALIASES.get(name.lower().replace(" ", ""), None)
         if key is None:
             raise ValueError(f"signal={name!r} is unknown; use one of {sorted(SIGNAL_LABELS)}")
@@ -287,7 +292,7 @@ class Run:
         Path
             `path` as a `pathlib.Path`.
         """
-        path = Path(path)
+        path = check_path(path)
         abort = None if self.abort is None else dataclasses.asdict(self.abort)
         data = np.column_stack(
             [self.t, self.reference, *self.encoders, self.control_v, self.disturbance_v]
@@ -331,7 +336,7 @@ class Run:
         >>> Run.from_csv(p).meta["trajectory"] == run.meta["trajectory"]
         True
         """
-        path = Path(path)
+        path = check_path(path)
         lines = path.read_text(encoding="utf-8").splitlines()
         if len(lines) < 4 or lines[0].strip() != CSV_MAGIC:
             first = lines[0] if lines else ""

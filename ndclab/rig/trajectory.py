@@ -1,4 +1,4 @@
-"""Reference trajectories of the ECP Executive: step, ramp, sine, sweep, impulse, dwell."""
+"""Reference trajectories of the ECP Executive: step, ramp, sine, sweep, impulse, dwell, cycloid."""
 
 from __future__ import annotations
 
@@ -9,14 +9,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.rig._checks import flag as _flag
+from ndclab.rig._checks import nonneg as _nonneg
+from ndclab.rig._checks import positive as _positive
+from ndclab.rig._checks import real_array as _real_array
 from ndclab.rig.units import rad_to_counts
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["KINDS", "Trajectory", "step", "ramp", "sine", "sweep", "impulse", "dwell"]
+__all__ = ["KINDS", "Trajectory", "step", "ramp", "sine", "sweep", "impulse", "dwell",
+           "cycloid"]
 
-KINDS = ("step", "ramp", "sine", "sweep", "impulse", "dwell")
+KINDS = ("step", "ramp", "sine", "sweep", "impulse", "dwell", "cycloid")
 
 
 @dataclass(frozen=True)
@@ -24,8 +29,8 @@ class Trajectory:
     """A commanded-position trajectory, as set up in the ECP Executive's Trajectory dialog.
 
     Build one with the constructors :func:`step`, :func:`ramp`, :func:`sine`, :func:`sweep`,
-    :func:`impulse` and :func:`dwell`; they compute `duration_s`. Before ``t = 0`` and after
-    ``t = duration_s`` the command is 0 counts.
+    :func:`impulse`, :func:`dwell` and :func:`cycloid`; they compute `duration_s`. Before
+    ``t = 0`` and after ``t = duration_s`` the command is 0 counts.
 
     Attributes
     ----------
@@ -34,19 +39,20 @@ class Trajectory:
     duration_s : float
         Total length of the trajectory (s), > 0.
     amplitude : float
-        Step height, ramp end point, sine/sweep/impulse amplitude (counts).
+        Step height, ramp or cycloid end point, sine/sweep/impulse amplitude (counts).
     rate : float
-        Ramp speed (counts/s), > 0 for a ramp, else 0.
+        Ramp speed, or mean speed ``|amplitude| / move time`` of a cycloid (counts/s), > 0
+        for both, else 0.
     f0_hz, f1_hz : float
         Sine frequency (``f0_hz == f1_hz``), or sweep start/end frequency (Hz).
     log : bool
         Logarithmic (exponential) sweep instead of linear.
     dwell_s : float
-        Dwell time of steps, ramps and impulses (s).
+        Dwell time of steps, ramps, cycloids and impulses (s).
     width_s : float
         Impulse (pulse) width (s).
     repetitions : int
-        Number of repetitions of a step or ramp cycle.
+        Number of repetitions of a step, ramp or cycloid cycle.
     """
 
     kind: str
@@ -79,14 +85,16 @@ class Trajectory:
         if reps < 1:
             raise ValueError(f"repetitions={reps!r} must be >= 1")
         object.__setattr__(self, "repetitions", int(reps))
-        object.__setattr__(self, "log", bool(self.log))
+        object.__setattr__(self, "log", _flag(self.log, "log"))
         if not self.duration_s > 0:
             raise ValueError(f"duration_s={self.duration_s!r} must be positive")
         self._check_kind()
 
     def _check_kind(self) -> None:
-        if self.kind == "ramp" and not self.rate > 0:
-            raise ValueError(f"rate={self.rate!r} must be positive for a ramp")
+        if self.kind in ("ramp", "cycloid") and not self.rate > 0:
+            raise ValueError(f"rate={self.rate!r} must be positive for a {self.kind}")
+        if self.kind == "cycloid" and self.amplitude == 0.0:
+            raise ValueError("amplitude=0.0 must be non-zero for a cycloid")
         if self.kind == "impulse" and not self.width_s > 0:
             raise ValueError(f"width_s={self.width_s!r} must be positive for an impulse")
         if self.kind in ("sine", "sweep") and not self.f1_hz > 0:
@@ -97,7 +105,7 @@ class Trajectory:
             raise ValueError(f"f0_hz={self.f0_hz!r} must be positive for a log sweep")
         if self.kind == "step" and not self.dwell_s > 0:
             raise ValueError(f"dwell_s={self.dwell_s!r} must be positive for a step")
-        if self.kind not in ("step", "ramp", "impulse"):
+        if self.kind not in ("step", "ramp", "impulse", "cycloid"):
             return
         expected = self._cycle_s() * self.repetitions
         if abs(self.duration_s - expected) > 1e-9 * max(1.0, expected):
@@ -107,10 +115,10 @@ class Trajectory:
             )
 
     def _cycle_s(self) -> float:
-        """Length of one repetition for step/ramp/impulse (0.0 for the other kinds)."""
+        """Length of one repetition for step/ramp/cycloid/impulse (0.0 for the other kinds)."""
         if self.kind == "step":
             return 2.0 * self.dwell_s
-        if self.kind == "ramp":
+        if self.kind in ("ramp", "cycloid"):
             return 2.0 * abs(self.amplitude) / self.rate + 2.0 * self.dwell_s
         if self.kind == "impulse":
             return self.width_s + self.dwell_s
@@ -135,7 +143,7 @@ class Trajectory:
         >>> step(500, dwell_s=1.0).sample([0.0, 0.5, 1.0, 1.5, 2.0]).tolist()
         [500.0, 500.0, 0.0, 0.0, 0.0]
         """
-        t = np.asarray(t, dtype=float)
+        t = _real_array(t, "t")
         if not np.all(np.isfinite(t)):
             raise ValueError("t must be finite")
         inside = (t >= 0.0) & (t < self.duration_s)
@@ -147,7 +155,7 @@ class Trajectory:
             y = np.where(np.mod(tt, 2.0 * self.dwell_s) < self.dwell_s, a, 0.0)
         elif self.kind == "impulse":
             y = np.where(tt < self.width_s, a, 0.0)
-        elif self.kind == "ramp":
+        elif self.kind in ("ramp", "cycloid"):
             y = self._sample_ramp(tt)
         else:
             y = a * np.sin(self._phase(tt))
@@ -159,6 +167,8 @@ class Trajectory:
         tc = np.mod(tt, self._cycle_s())
         up = np.sign(a) * self.rate * tc
         down = a - np.sign(a) * self.rate * (tc - tr - d)
+        if self.kind == "cycloid":  # s - sin(2 pi s) / (2 pi) of the ramp's fraction s
+            up, down = (y - a * np.sin(2.0 * np.pi * y / a) / (2.0 * np.pi) for y in (up, down))
         return np.select(
             [tc < tr, tc < tr + d, tc < 2.0 * tr + d], [up, np.full_like(tc, a), down], 0.0
         )
@@ -198,7 +208,7 @@ class Trajectory:
         """
         if self.kind not in ("sine", "sweep"):
             raise ValueError(f"kind={self.kind!r} has no frequency; need 'sine' or 'sweep'")
-        t = np.asarray(t, dtype=float)
+        t = _real_array(t, "t")
         if not np.all(np.isfinite(t)):
             raise ValueError("t must be finite")
         x = np.clip(t, 0.0, self.duration_s) / self.duration_s
@@ -242,19 +252,12 @@ class Trajectory:
 
 
 def _amp(amplitude: float, counts: bool, name: str = "amplitude") -> float:
+    _flag(counts, "counts")
     if isinstance(amplitude, bool) or not isinstance(amplitude, int | float | np.number):
         raise TypeError(f"{name}={amplitude!r} must be a real number")
     if not math.isfinite(amplitude):
         raise ValueError(f"{name}={amplitude!r} must be finite")
     return float(amplitude) if counts else float(rad_to_counts(float(amplitude)))
-
-
-def _nonneg(value: float, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
-        raise TypeError(f"{name}={value!r} must be a real number")
-    if not (math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name}={value!r} must be finite and non-negative")
-    return float(value)
 
 
 def _reps(repetitions: int) -> int:
@@ -263,12 +266,6 @@ def _reps(repetitions: int) -> int:
     if repetitions < 1:
         raise ValueError(f"repetitions={repetitions!r} must be >= 1")
     return int(repetitions)
-
-
-def _positive(value: float, name: str) -> float:
-    if _nonneg(value, name) == 0.0:
-        raise ValueError(f"{name}={value!r} must be positive")
-    return float(value)
 
 
 def step(
@@ -435,7 +432,7 @@ def sweep(
     a = _amp(amplitude, counts)
     f0 = _nonneg(f0_hz, "f0_hz")
     f1 = _positive(f1_hz, "f1_hz")
-    if log and f0 == 0.0:
+    if _flag(log, "log") and f0 == 0.0:
         raise ValueError(f"f0_hz={f0_hz!r} must be positive for a log sweep")
     return Trajectory("sweep", _positive(duration_s, "duration_s"), amplitude=a, f0_hz=f0,
                       f1_hz=f1, log=bool(log))
@@ -472,6 +469,59 @@ def impulse(
     w = _positive(width_s, "width_s")
     d = _nonneg(dwell_s, "dwell_s")
     return Trajectory("impulse", w + d, amplitude=a, width_s=w, dwell_s=d)
+
+
+def cycloid(
+    amplitude: float,
+    move_s: float,
+    *,
+    repetitions: int = 1,
+    dwell_s: float = 0.0,
+    counts: bool = True,
+) -> Trajectory:
+    """Cycloidal move from 0 to `amplitude` in `move_s`, dwell, move back, dwell; repeated.
+
+    The smooth counterpart of :func:`ramp` with the same end points and timing: during a move
+    ``r = D (s - sin(2 pi s) / (2 pi))``, ``s = t / move_s``, so the speed rises from 0 to
+    ``2 D / move_s`` and back, and the acceleration ``(2 pi D / move_s**2) sin(2 pi s)`` is 0
+    at both ends (a ramp's is infinite there). `counts=False` means radians.
+
+    Parameters
+    ----------
+    amplitude : float
+        End point of the move, D (counts, or rad if not `counts`); non-zero.
+    move_s : float
+        Duration of each move (s), > 0.
+    repetitions : int
+        Number of cycles, >= 1.
+    dwell_s : float
+        Time (s) at `amplitude` and then at 0 in each cycle, >= 0.
+    counts : bool
+        True: `amplitude` is in encoder counts; False: in radians (converted to counts).
+
+    Returns
+    -------
+    Trajectory
+        Kind ``"cycloid"`` with ``rate = |amplitude| / move_s`` (the mean speed),
+        ``duration_s = (2 move_s + 2 dwell_s) * repetitions``.
+
+    Examples
+    --------
+    >>> from ndclab.rig.trajectory import cycloid
+    >>> tr = cycloid(1000, 0.5, dwell_s=0.5)
+    >>> tr.duration_s
+    2.0
+    >>> tr.sample([0.25, 0.5, 1.25]).round(9).tolist()
+    [500.0, 1000.0, 500.0]
+    """
+    a = _amp(amplitude, counts)
+    if a == 0.0:
+        raise ValueError(f"{amplitude=} must be non-zero for a cycloid")
+    T = _positive(move_s, "move_s")
+    d = _nonneg(dwell_s, "dwell_s")
+    n = _reps(repetitions)
+    return Trajectory("cycloid", (2.0 * T + 2.0 * d) * n, amplitude=a, rate=abs(a) / T,
+                      dwell_s=d, repetitions=n)
 
 
 def dwell(duration_s: float) -> Trajectory:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.rig._checks import real_array as _real_array
+
 __all__ = ["COUNTS_PER_REV", "counts_to_rad", "rad_to_counts", "counts_to_deg", "deg_to_counts"]
 
 #: Encoder resolution, from ECP manual ch. 6i ("1 revolution = 2 pi radians = 360 degrees
@@ -30,7 +32,7 @@ def counts_to_rad(counts: ArrayLike) -> np.ndarray | float:
     >>> round(float(counts_to_rad(16000)), 6)
     6.283185
     """
-    return np.asarray(counts, dtype=float) * (2.0 * np.pi / COUNTS_PER_REV)
+    return _real_array(counts, "counts") * (2.0 * np.pi / COUNTS_PER_REV)
 
 
 def rad_to_counts(rad: ArrayLike) -> np.ndarray | float:
@@ -52,7 +54,7 @@ def rad_to_counts(rad: ArrayLike) -> np.ndarray | float:
     >>> float(rad_to_counts(np.pi))
     8000.0
     """
-    return np.asarray(rad, dtype=float) * (COUNTS_PER_REV / (2.0 * np.pi))
+    return _real_array(rad, "rad") * (COUNTS_PER_REV / (2.0 * np.pi))
 
 
 def counts_to_deg(counts: ArrayLike) -> np.ndarray | float:
@@ -73,7 +75,7 @@ def counts_to_deg(counts: ArrayLike) -> np.ndarray | float:
     >>> counts_to_deg([4000, 16000]).tolist()
     [90.0, 360.0]
     """
-    return np.asarray(counts, dtype=float) * (360.0 / COUNTS_PER_REV)
+    return _real_array(counts, "counts") * (360.0 / COUNTS_PER_REV)
 
 
 def deg_to_counts(deg: ArrayLike) -> np.ndarray | float:
@@ -95,4 +97,4 @@ def deg_to_counts(deg: ArrayLike) -> np.ndarray | float:
     >>> float(deg_to_counts(90.0))
     4000.0
     """
-    return np.asarray(deg, dtype=float) * (COUNTS_PER_REV / 360.0)
+    return _real_array(deg, "deg") * (COUNTS_PER_REV / 360.0)

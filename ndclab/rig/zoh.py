@@ -11,13 +11,13 @@ import functools
 import numpy as np
 import scipy.linalg
 
+from ndclab.rig._checks import flag, nonneg, resolve_ts
 from ndclab.rig.controllers import CompiledController
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
 
 __all__ = ["zoh_plant", "loop_radius"]
 
 
-@functools.lru_cache(maxsize=256)
 def zoh_plant(
     params: PlantParams, amp_lag_s: float, Ts: float, clamp: tuple[int, ...] = ()
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -50,6 +50,25 @@ def zoh_plant(
         State index of the position and of the velocity of disks 1, 2, 3, shape ``(3,)``
         (int64; 0 for absent disks).
     """
+    if not isinstance(params, PlantParams):
+        raise TypeError(f"params={params!r} must be a PlantParams")
+    nonneg(amp_lag_s, "amp_lag_s")
+    resolve_ts(None, Ts)
+    if isinstance(clamp, str) or not hasattr(clamp, "__iter__"):
+        raise TypeError(f"clamp={clamp!r} must be a sequence of disk numbers")
+    for d in clamp:
+        if isinstance(d, bool) or not isinstance(d, int | np.integer):
+            raise TypeError(f"clamp={clamp!r} must hold ints (disk numbers)")
+        if not 1 <= d <= params.n_disks:
+            raise ValueError(f"clamp={clamp!r}: disks must be in 1..{params.n_disks}")
+    return _zoh_plant(params, amp_lag_s, Ts, tuple(clamp))
+
+
+@functools.lru_cache(maxsize=256)
+def _zoh_plant(
+    params: PlantParams, amp_lag_s: float, Ts: float, clamp: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`zoh_plant` of checked arguments, cached."""
     A, Bu, Bt = plant_matrices(params)
     n = params.n_disks
     if amp_lag_s > 0:
@@ -109,6 +128,9 @@ def loop_radius(params: PlantParams, cc: CompiledController, Ts: float, delay: b
     float
         The largest eigenvalue magnitude of the closed-loop state matrix.
     """
+    if not isinstance(cc, CompiledController):
+        raise TypeError(f"cc={cc!r} must be a CompiledController (from Controller.compile)")
+    flag(delay, "delay")
     Ad, Bu, _, pos, _ = zoh_plant(params, amp_lag_s, Ts)
     n = params.n_disks
     nx, nc = Ad.shape[0], cc.Ac.shape[0]

@@ -15,6 +15,7 @@ import numpy as np
 
 from ndclab.course.answers import absolute, answer, rel
 from ndclab.linear import design
+from ndclab.linear.phase import phase_from_time_shift
 from ndclab.rig import Rig, trajectory
 from ndclab.rig.controllers import PID
 
@@ -101,3 +102,20 @@ def _underdamped_step(unit: int | None) -> dict[str, float]:
 def _routh(unit: int | None) -> dict[str, float]:
     p = _plant1(unit)
     return {"ki_max": p.khw / p.J1 * _KP11 * 0.016}
+
+
+
+# The same 1.2 Hz sine (500 counts, 15 cycles, critically damped return-path PD) on the unit's
+# rig, read as the lab does: between upward crossings of the mean level in the last cycle.
+# Reading the flat encoder peaks instead gives up to 4.5 deg (10 ms, 7.5 %) less lag on the
+# units tried (Coulomb friction holds the disk at each reversal); crossings read off a zoomed
+# plot repeat to a few ms: 5 deg, 8 %.
+@answer("2.9", dt_s=rel(0.08), phase_deg=absolute(5.0),
+        hint="zoom into the last cycle; dt is from the command's upward crossing of its mean "
+             "level to the encoder's next one (not between the flat peaks), in seconds, and "
+             "the phase is -360 f dt degrees with f = 1.2 Hz.")
+def _phase_1p2hz(unit: int | None) -> dict[str, float]:
+    r1 = Rig(config=1, servo_multiple=5, unit=unit)
+    run = r1.run(PID(kp=_KP11, kd=0.016, derivative="return"), trajectory.sine(500, 1.2, 15 / 1.2))
+    shift = phase_from_time_shift(run.t, run.reference, run.enc(1), 1.2)
+    return {"dt_s": shift.dt_s, "phase_deg": shift.phase_deg}

@@ -128,3 +128,19 @@ def _sample_period_limit(unit: int | None) -> dict[str, float]:
             if _ts_oscillating(run):
                 return {"ts_limit_ms": 1e3 * r.Ts_control, "f_osc_hz": _oscillation_hz(run)}
     raise ValueError(f"unit={unit}: no sample period of {_SERVO_MULTIPLES} is unstable")
+
+
+@answer("5.7", gm_c_db=absolute(1.5), pm_c_deg=absolute(4.0),
+        hint="break the collocated loop at theta1 with the rate loop closed: L_c = (kp + kd s) "
+             "khw N1 Nn/(Dn D*), i.e. d.N1 in place of d.N2 in d.open_loop(); then "
+             "analysis.loop_margins.")
+def _collocated_margins(unit: int | None) -> dict[str, float]:
+    # As for 5.3 (the same notch, gains and D*; N1 instead of N2), but the collocated phase
+    # crossover (~45 Hz) moves more with the plant: designing on the manual's model instead
+    # of the unit's moves the margins by up to 1.4 dB and 3.5 deg (units 1, 2, 3, 5, 7, 42),
+    # an identified model (within 2-3 %) by less. Hence 1.5 dB and 4 deg.
+    d = design.rate_feedback_notch(_plant(unit))
+    L_c = control.tf(np.polymul(np.polymul([d.kd, d.kp], d.Nn), d.N1),
+                     np.polymul(d.Dn, d.D_star))
+    m = analysis.loop_margins(L_c)
+    return {"gm_c_db": m.gm_db, "pm_c_deg": m.pm_deg}

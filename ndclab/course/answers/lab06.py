@@ -7,8 +7,8 @@ from functools import lru_cache
 import numpy as np
 
 from ndclab.course.answers import absolute, answer, rel
-from ndclab.linear import analysis, statefb
-from ndclab.rig import DISTURBANCE_NM_PER_V, Disturbance, Rig, trajectory, units
+from ndclab.linear import analysis, freedecay, statefb
+from ndclab.rig import DISTURBANCE_NM_PER_V, Disturbance, OpenLoop, Rig, trajectory, units
 
 __all__: list[str] = []
 
@@ -100,3 +100,20 @@ def _stiffness(unit: int | None, disk: int) -> np.ndarray:
 def _stiffness_answers(unit: int | None) -> dict[str, float]:
     return {"T1_theta1": float(_stiffness(unit, 1)[0]),
             "T2_theta2": float(_stiffness(unit, 2)[1])}
+
+
+# The §6.6i note 3 test as the lab runs it: disk 1 clamped, the drive off, disk 2 released from
+# 1000 counts, 6 s recorded at every second servo sample.
+# wn* from the extremum times is the same to 0.01 % whatever the fit (least squares or the
+# manual's two-point count): 1 %. zeta* from the decrement: the least-squares slope and the
+# manual's two-point decrement over 5 cycles differ by 4-6 % (Coulomb friction makes the decay
+# not quite exponential), a hand count of peaks by more: 15 %.
+@answer("6.6", wn_star=rel(0.01), zeta_star=rel(0.15),
+        hint="freedecay.free_response(clamp_run.t, clamp_run.enc(2)): omega_n and zeta of disk "
+             "2's free oscillation (the damped frequency from the extremum times, zeta from the "
+             "logarithmic decrement).")
+def _clamped(unit: int | None) -> dict[str, float]:
+    run = Rig(config=2, unit=unit).run(OpenLoop(), trajectory.dwell(6.0),
+                                       initial_counts=[0, 1000], clamp=(1,), sample_every=2)
+    fr = freedecay.free_response(run.t, run.enc(2))
+    return {"wn_star": fr.omega_n, "zeta_star": fr.zeta}

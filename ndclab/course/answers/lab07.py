@@ -45,17 +45,17 @@ def _step_answers(unit: int | None) -> dict[str, float]:
 
 # The phase margin of an LQR loop is >= 60 deg whatever the model (Kalman's identity) and
 # moves by < 0.01 deg with the identified model; the gain crossover (7.4-7.9 Hz over the
-# units) scales with the identified khw (-1.4 %), the gain-reduction margin (9.5-9.8 dB) by
-# ~0.1 dB: 1.5 deg, 4 % and 0.5 dB.
-@answer("7.3", pm_deg=absolute(1.5), wc_hz=rel(0.04), gm_reduction_db=absolute(0.5),
+# units) scales with the identified khw (-1.4 %), the lower (gain-reduction) margin (-9.5 to
+# -9.8 dB) by ~0.1 dB: 1.5 deg, 4 % and 0.5 dB.
+@answer("7.3", pm_deg=absolute(1.5), wc_hz=rel(0.04), lower_margin_db=absolute(0.5),
         hint="analysis.loop_margins of L = K (sI - A)^-1 B (analysis.state_feedback_open_loop)"
-             ": pm_deg and the gain crossover in Hz; the gain-reduction margin is minus "
-             "python-control's gm_db (the second, positive-going -180 deg crossing lies where "
-             "|L| > 1).")
+             ": pm_deg and the gain crossover in Hz; the lower margin is python-control's "
+             "gm_db as it stands, NEGATIVE (the second, positive-going -180 deg crossing lies "
+             "where |L| > 1, so only a gain reduction destabilises the loop).")
 def _margins(unit: int | None) -> dict[str, float]:
     p = Rig(config=2, unit=unit).params
     m = analysis.loop_margins(analysis.state_feedback_open_loop(p, _family(unit).gains[0]))
-    return {"pm_deg": m.pm_deg, "wc_hz": m.gain_crossover_hz, "gm_reduction_db": -m.gm_db}
+    return {"pm_deg": m.pm_deg, "wc_hz": m.gain_crossover_hz, "lower_margin_db": m.gm_db}
 
 
 def _stiffness(unit: int | None, disk: int) -> np.ndarray:

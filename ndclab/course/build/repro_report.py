@@ -46,13 +46,14 @@ SOURCES = ("ECP manual", "O'Brien & O'Brien 2019")
 
 
 def _source(name: str) -> str:
-    return SOURCES[0] if int(name[3:5]) <= 10 else SOURCES[1]
+    lab = next((lab for lab in LABS if lab.number == int(name[3:5])), None)
+    return SOURCES[0] if lab is None or lab.ecp else SOURCES[1]
 
 
 def summary_counts(tables: dict[str, list[dict[str, str]]]) -> dict[tuple[str, str], Counter]:
     """Count the rows by source and kind, then by status.
 
-    The ECP manual is labs 01–10, the paper labs 11–14.
+    The ECP manual is labs 01–10 and 15–18, the paper labs 11–14 (``Lab.ecp``).
 
     Parameters
     ----------

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import nbformat
 
+from ndclab.course.build.coverage import coverage_markdown, load_coverage
 from ndclab.course.build.repro_report import LAB_PAGES, load_tables, write_report_pages
 from ndclab.course.calibration import calibration_markdown
 from ndclab.course.edition import write_edition
@@ -85,7 +86,8 @@ def main(argv: list[str] | None = None) -> int:
     map (``course/map.md``, ``course/course_map.png``), the reproduction report (the summary
     ``course/reproduction.md`` with its chart, and one page per lab in
     ``course/reproduction/``, linked from the end of each staged lab) and the calibration
-    page (``course/calibration.md``, from ``data/calibration.csv``) next to it.
+    page (``course/calibration.md``, from ``data/calibration.csv``) and the coverage table
+    (``course/coverage.md``, from ``data/coverage.csv``) next to it.
 
     Parameters
     ----------
@@ -117,6 +119,9 @@ def main(argv: list[str] | None = None) -> int:
         encoding="utf-8")))
     (course / "calibration.md").write_text(calibration_markdown(cal_rows), encoding="utf-8")
     print(f"wrote {course / 'calibration.md'}")
+    coverage = load_coverage(reproduction_dir().parent / "coverage.csv")
+    (course / "coverage.md").write_text(coverage_markdown(coverage), encoding="utf-8")
+    print(f"wrote {course / 'coverage.md'} ({len(coverage)} items of the sources)")
     return 0
 
 
