@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
+from ndclab import validate
 from ndclab.course import _checks
 from ndclab.linear import design, statefb
 from ndclab.linear.analysis import loop_margins
@@ -305,7 +306,7 @@ def lag_for_gain_margin(target_db: float = 14.0) -> dict[str, float]:
         ``pd10_stable`` (1.0 if the 10 Hz PD loop at the servo period is still stable with
         that lag, else 0.0).
     """
-    _checks.real(target_db, "target_db", "positive")
+    validate.real(target_db, "target_db", ">0")
     try:
         lag = brentq(lambda t: _gm_db(t) - target_db, 0.0, 0.1, xtol=1e-5)
     except ValueError:  # no sign change on the bracket

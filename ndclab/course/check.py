@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab import validate
 from ndclab.course import _checks
 from ndclab.course.answers import entry, factor, judge, rel
 from ndclab.linear import design, statefb
@@ -204,8 +205,8 @@ def pd_gains(kp: float, kd: float, *, wn_hz: float, zeta: float, unit: int | Non
     PASS  kp: within 5 %
     PASS  kd: within 5 %
     """
-    _checks.real(wn_hz, "wn_hz", "positive")
-    _checks.real(zeta, "zeta", "non-negative")
+    validate.real(wn_hz, "wn_hz", ">0")
+    validate.real(zeta, "zeta", ">=0")
     p = _params(unit, 1, inertia)
     ref = design.pd_gains(wn_hz, zeta, J=p.J1, khw=p.khw)
     hint = "kp khw is a spring and kd khw a damper: wn^2 = kp khw / J, 2 zeta wn = kd khw / J."
@@ -249,8 +250,8 @@ def lqr_gain(K: ArrayLike, *, r: float = 1.0, Q: ArrayLike | None = None,
     >>> print(lqr_gain([0.717, 0.0294, 0.283, 0.0847], r=1.0))
     PASS  K: within 2 % (vector norm)
     """
-    _checks.real(r, "r", "positive")
-    Q = np.diag([0.0, 0.0, 1.0, 0.0]) if Q is None else _checks.array(Q, "Q")
+    validate.real(r, "r", ">0")
+    Q = np.diag([0.0, 0.0, 1.0, 0.0]) if Q is None else validate.array(Q, "Q")
     ref = statefb.lqr_family(_params(unit, 2), Q, [r]).gains[0]
     ok, message = judge("K", K, ref, rel(TOLERANCES["lqr"], shape=(4,)))
     return CheckReport((CheckResult("K", ok, "ok" if ok else message, "2 % (vector norm)",
@@ -337,8 +338,8 @@ def ndc_thresholds(limits: ArrayLike, *, eps1: float = 0.04,
     >>> print(ndc_thresholds([0.014, 0.012, 0.005, 0.003]))
     PASS  thresholds: within the rules of Eq. (13)
     """
-    _checks.real(eps1, "eps1", "positive")
-    _checks.real(actuator_limit, "actuator_limit", "positive")
+    validate.real(eps1, "eps1", ">0")
+    validate.real(actuator_limit, "actuator_limit", ">0")
     try:
         u = np.asarray(limits, dtype=float).ravel()
     except (TypeError, ValueError):
@@ -389,8 +390,8 @@ def ndc_domain(domain: float, *, limit: float, kmin: float) -> CheckReport:
     >>> print(ndc_domain(0.0061, limit=0.0055, kmin=0.9))
     PASS  domain: within 2 %
     """
-    _checks.real(limit, "limit")
-    _checks.real(kmin, "kmin")
+    validate.real(limit, "limit")
+    validate.real(kmin, "kmin")
     if not (limit > 0 and 0 < kmin <= 1):
         raise ValueError(f"{limit=} must be positive and {kmin=} in (0, 1]")
     return CheckReport((_relative(
@@ -426,7 +427,7 @@ def exercise(exercise_id: str, *, unit: int | None = None, **answers: Any) -> Ch
     TypeError
         If an answer name is not one of the exercise's.
     """
-    _checks.text(exercise_id, "exercise_id")
+    validate.text(exercise_id, "exercise_id")
     _checks.unit(unit)
     try:
         ex = entry(exercise_id)

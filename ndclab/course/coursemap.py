@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ndclab.course import _checks
+from ndclab import validate
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -41,13 +41,13 @@ class Lab:
     needs: str = ""
 
     def __post_init__(self):
-        _checks.integer(self.number, "number", 0)
+        validate.integer(self.number, "number", 0)
         for name in ("slug", "title", "source", "needs"):
-            _checks.text(getattr(self, name), name)
+            validate.text(getattr(self, name), name)
         if not isinstance(self.requires, tuple):
             raise TypeError(f"requires={self.requires!r} must be a tuple of lab numbers")
         for r in self.requires:
-            if _checks.integer(r, "requires item", 0) >= self.number:
+            if validate.integer(r, "requires item", 0) >= self.number:
                 raise ValueError(f"requires={self.requires!r}: lab {self.number} can build "
                                  "on earlier labs only")
 
@@ -157,7 +157,7 @@ def course_map_markdown(labs: tuple[Lab, ...] = LABS, image: str | None = None) 
     """
     _check_labs(labs)
     if image is not None:
-        _checks.text(image, "image")
+        validate.text(image, "image")
     lines = ["# Map of the course", "",
              "Each lab lists the labs it builds on and what it takes from them. Labs 01-10 "
              "follow the ECP Model 205 manual; labs 11-14 follow O'Brien & O'Brien (2019) on a "

@@ -17,6 +17,7 @@ from pathlib import Path
 import nbformat
 from nbformat import NotebookNode
 
+from ndclab import validate
 from ndclab.course import _checks
 from ndclab.course.exercises import UNIT_LINE, is_exercise, parse_exercise, student_source
 from ndclab.course.myst import equation_numbers, to_jupyter_markdown
@@ -225,8 +226,8 @@ def student_edition(nb: NotebookNode, *, unit: int | None = None,
     if unit is not None and (isinstance(unit, bool) or not isinstance(unit, int) or unit < 0):
         raise EditionError(f"unit={unit!r} must be a non-negative int or None")
     if lab is not None:
-        _checks.integer(lab, "lab", 0)
-    _checks.flag(book, "book")
+        validate.integer(lab, "lab", 0)
+    validate.flag(book, "book")
     if _edition_of(nb) is not None:
         raise EditionError(f"this notebook is already a {_edition_of(nb)} edition; "
                            "make editions from the instructor notebooks in labs/")
@@ -291,7 +292,7 @@ def solution_texts(nb: NotebookNode, *, min_chars: int = 25,
         The distinctive solution lines (stripped).
     """
     _checks.notebook(nb)
-    _checks.integer(min_chars, "min_chars", 0)
+    validate.integer(min_chars, "min_chars", 0)
     if shared is not None and not isinstance(shared, set | frozenset):
         raise TypeError(f"shared={shared!r} must be a set of lines or None")
     shared = set(shared or ()) | {ln.strip() for cell in nb.cells
@@ -342,7 +343,7 @@ def namespace_equations(nb: NotebookNode, prefix: str) -> NotebookNode:
     '$$ k $$ (eq-01-khw) see {eq}`eq-01-khw`'
     """
     _checks.notebook(nb)
-    _checks.text(prefix, "prefix", blank_ok=False)
+    validate.text(prefix, "prefix", blank_ok=False)
     out = copy.deepcopy(nb)
     for cell in out.cells:
         if cell.cell_type == "markdown":
@@ -411,7 +412,7 @@ def write_edition(src_dir: str | Path, out_dir: str | Path, edition: str, *,
         raise ValueError(f"{edition=} must be one of ['instructor', 'student']")
     src_dir, out_dir = _checks.path(src_dir, "src_dir"), _checks.path(out_dir, "out_dir")
     for name, val in (("force", force), ("keep_existing", keep_existing), ("book", book)):
-        _checks.flag(val, name)
+        validate.flag(val, name)
     if not src_dir.is_dir():
         raise EditionError(f"{str(src_dir)=} is not a folder")
     _check_folders(src_dir, out_dir, force or keep_existing)

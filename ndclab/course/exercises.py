@@ -22,6 +22,7 @@ import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ndclab import validate
 from ndclab.course import _checks
 
 if TYPE_CHECKING:
@@ -125,8 +126,8 @@ def parse_exercise(source: str, index: int = 0) -> Exercise:
     >>> ex.id, ex.answers
     ('2.1', ('kp', 'kd'))
     """
-    _checks.text(source, "source")
-    _checks.integer(index, "index", 0)
+    validate.text(source, "source")
+    validate.integer(index, "index", 0)
     lines = source.splitlines()
     m = _ID.match(lines[0].strip()) if lines else None
     if m is None:

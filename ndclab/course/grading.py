@@ -26,6 +26,7 @@ from typing import Any
 
 import nbformat
 
+from ndclab import validate
 from ndclab.course import _checks
 from ndclab.course.exercises import UNIT_LINE, Exercise, exercises, is_exercise
 
@@ -301,7 +302,7 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
     _checks.notebook(nb)
     _checks.unit(unit)
     for name, val in (("timeout_s", timeout_s), ("mem_mb", mem_mb), ("cpu_s", cpu_s)):
-        _checks.integer(val, name, 1)
+        validate.integer(val, name, 1)
     from jupyter_client import AsyncKernelManager
     from jupyter_client.kernelspec import KernelSpecManager
     from jupyter_core.utils import run_sync
@@ -392,7 +393,7 @@ def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, li
         One row per exercise of the lab; one ``"-"`` row when the notebook cannot be run.
     """
     path = _checks.path(path, "path")
-    _checks.text(student, "student", blank_ok=False)
+    validate.text(student, "student", blank_ok=False)
     _checks.unit(unit)
     if not isinstance(key, dict):
         raise TypeError(f"key must be a dict (answer_key), got {type(key).__name__}")
@@ -452,7 +453,7 @@ def grade_submissions(submissions: str | Path, roster: dict[str, int | None],
     if not isinstance(roster, dict):
         raise TypeError(f"roster must be a dict {{student: unit}}, got {type(roster).__name__}")
     for student, unit in roster.items():
-        _checks.text(student, "roster key")
+        validate.text(student, "roster key")
         _checks.unit(unit, f"roster[{student!r}]")
     if not isinstance(key, dict):
         raise TypeError(f"key must be a dict (answer_key), got {type(key).__name__}")

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ndclab.course import _checks
+from ndclab import validate
 
 if TYPE_CHECKING:
     import ipywidgets
@@ -114,8 +114,8 @@ class LivePanel:
         if len(figsize) != 2:
             raise ValueError(f"{figsize=} must be (width, height) in inches")
         for v in figsize:
-            _checks.real(v, "figsize item", "positive")
-        _checks.real(dpi, "dpi", "positive")
+            validate.real(v, "figsize item", ">0")
+        validate.real(dpi, "dpi", ">0")
         self.simulate = simulate
         self.sliders = dict(sliders)
         self.figure: Figure = Figure(figsize=figsize, dpi=dpi, layout="none")

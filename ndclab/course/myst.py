@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-from ndclab.course import _checks
+from ndclab import validate
 
 __all__ = ["MYST_ONLY", "equation_numbers", "myst_leftovers", "to_jupyter_markdown"]
 
@@ -51,8 +51,8 @@ def equation_numbers(sources: list[str], lab: int) -> dict[str, str]:
     if isinstance(sources, str) or not isinstance(sources, list | tuple):
         raise TypeError(f"sources must be a list of markdown sources, got {type(sources).__name__}")
     for src in sources:
-        _checks.text(src, "sources item")
-    _checks.integer(lab, "lab", 0)
+        validate.text(src, "sources item")
+    validate.integer(lab, "lab", 0)
     out: dict[str, str] = {}
     for src in sources:
         for m in _EQ_DEF.finditer(src):
@@ -103,7 +103,7 @@ def to_jupyter_markdown(source: str, numbers: dict[str, str]) -> str:
     >
     > Read me.
     """
-    _checks.text(source, "source")
+    validate.text(source, "source")
     if not isinstance(numbers, dict):
         raise TypeError(f"numbers must be a dict {{label: number}}, got {type(numbers).__name__}")
     def eq_def(m: re.Match) -> str:
@@ -140,5 +140,5 @@ def myst_leftovers(source: str) -> list[str]:
     >>> myst_leftovers("see {eq}`eq-a`")
     ['{eq}`']
     """
-    _checks.text(source, "source")
+    validate.text(source, "source")
     return [m.group(0) for pat in MYST_ONLY for m in pat.finditer(source)]

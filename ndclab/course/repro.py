@@ -9,6 +9,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ndclab import validate
 from ndclab.course import _checks
 
 __all__ = ["COLUMNS", "KINDS", "STATUSES", "Comparison", "ReproTable", "classify",
@@ -53,8 +54,8 @@ def printed_half_unit(value: float, printed: str = "") -> float:
     >>> printed_half_unit(0.01, "Kv = .010")
     0.0005
     """
-    _checks.real(value, "value")
-    _checks.text(printed, "printed")
+    validate.real(value, "value")
+    validate.text(printed, "printed")
     for token in re.findall(r"\d*\.\d+|\d+", printed.replace(",", "")):
         if abs(float(token) - abs(float(value))) <= 1e-12 * max(1.0, abs(float(value))):
             decimals = len(token.split(".")[1]) if "." in token else 0
@@ -104,10 +105,10 @@ def classify(source_value: float | None, ndclab_value: float,
     >>> classify(None, 3.0)
     (None, 'not-determinable')
     """
-    _checks.text(printed, "printed")
+    validate.text(printed, "printed")
     if source_value is not None:
-        _checks.real(source_value, "source_value")
-    _checks.real(ndclab_value, "ndclab_value")
+        validate.real(source_value, "source_value")
+    validate.real(ndclab_value, "ndclab_value")
     if source_value is None:
         return None, "not-determinable"
     if not math.isfinite(ndclab_value):
@@ -206,7 +207,7 @@ class ReproTable:
     rows: list[Comparison] = field(default_factory=list)
 
     def __post_init__(self):
-        if not _checks.text(self.lab, "lab", blank_ok=False).isidentifier():
+        if not validate.text(self.lab, "lab", blank_ok=False).isidentifier():
             raise ValueError(f"lab={self.lab!r} must be a file stem like 'lab02'")
 
     def add(self, section: str, quantity: str, unit: str, source_value: float | None,
@@ -251,10 +252,10 @@ class ReproTable:
         """
         for name, val in (("section", section), ("quantity", quantity), ("unit", unit),
                           ("note", note), ("basis", basis), ("quote", quote)):
-            _checks.text(val, name)
+            validate.text(val, name)
         if source_value is not None:
-            _checks.real(source_value, "source_value")
-        _checks.real(ndclab_value, "ndclab_value")
+            validate.real(source_value, "source_value")
+        validate.real(ndclab_value, "ndclab_value")
         if kind not in ("printed", "derived"):
             raise ValueError(f"kind={kind!r} must be 'printed' or 'derived' (claims: .claim)")
         if kind == "derived" and not basis.strip():
@@ -295,8 +296,8 @@ class ReproTable:
         Comparison
             The row added (kind ``derived``).
         """
-        _checks.real(source_value, "source_value")
-        _checks.text(formula, "formula", blank_ok=False)
+        validate.real(source_value, "source_value")
+        validate.text(formula, "formula", blank_ok=False)
         return self.add(section, quantity, unit, source_value, ndclab_value, note,
                         kind="derived", basis=formula)
 
@@ -329,9 +330,9 @@ class ReproTable:
         """
         for name, val in (("section", section), ("quantity", quantity), ("note", note),
                           ("test", test)):
-            _checks.text(val, name)
-        _checks.real(ndclab_value, "ndclab_value")
-        _checks.flag(holds, "holds")
+            validate.text(val, name)
+        validate.real(ndclab_value, "ndclab_value")
+        validate.flag(holds, "holds")
         if not note.strip():
             raise ValueError(f"{note=} must state the claim")
         status = "reproduced" if holds else "differs-explained"

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ndclab.course import _checks
+from ndclab import validate
 from ndclab.course.livepanel import LivePanel
 from ndclab.linear.design import pd_natural_frequency, rate_feedback_notch
 from ndclab.rig import Rig
@@ -146,8 +146,8 @@ def pd_step_and_sweep(kp: float, kd: float, *, rig: Rig | None = None,
     ValueError
         If `kp` is not positive and finite or `kd` not non-negative and finite.
     """
-    _checks.real(kp, "kp", "positive")
-    _checks.real(kd, "kd", "non-negative")
+    validate.real(kp, "kp", ">0")
+    validate.real(kd, "kd", ">=0")
     _check_rig(rig)
     rig = Rig(config=1) if rig is None else rig
     run = rig.run(PID(kp=kp, kd=kd), step(amplitude, dwell_s=1.5, repetitions=1))
@@ -248,7 +248,7 @@ def notch_step_and_loop(Kv: float = 0.01, notch_hz: float = 10.0, kp: float = 0.
     import control
 
     for name, val in (("Kv", Kv), ("notch_hz", notch_hz), ("kp", kp)):
-        _checks.real(val, name, "positive")
+        validate.real(val, name, ">0")
     _check_rig(rig)
     rig = Rig(config=2) if rig is None else rig
     d = rate_feedback_notch(rig.params, Kv=Kv, notch_hz=(notch_hz, 40.0), kp=kp)
@@ -404,11 +404,11 @@ def plr_spectra(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14:
 
     lims = (u11, u12, u13, u14)
     names = ("u11", "u12", "u13", "u14")
-    _checks.integer(level, "level", 0, 4)
-    _checks.real(duration_s, "duration_s", "positive")
-    _checks.integer(seed, "seed", 0)
+    validate.integer(level, "level", 0, 4)
+    validate.real(duration_s, "duration_s", ">0")
+    validate.integer(seed, "seed", 0)
     for k, (name, lim) in enumerate(zip(names, lims, strict=True)):
-        _checks.real(lim, name, "positive")
+        validate.real(lim, name, ">0")
         if k and not lim < lims[k - 1]:
             raise ValueError(f"{name}={lim!r} must be below {names[k - 1]}={lims[k - 1]!r}: "
                              "the limits are strictly decreasing (eq. 13)")

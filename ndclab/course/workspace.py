@@ -15,6 +15,7 @@ import json
 import os
 from pathlib import Path
 
+from ndclab import validate
 from ndclab.course import _checks
 from ndclab.rig.ecp205 import PlantParams, manual_plant
 
@@ -151,7 +152,7 @@ def design_plant(config: int, *, unit: int | None, inertia: str = "nominal",
     """
     unit = _check_unit(unit)
     _check_folder(folder)
-    _checks.flag(verbose, "verbose")
+    validate.flag(verbose, "verbose")
     manual = manual_plant(config, inertia)
     path = identified_path(unit, folder)
     if path is None:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from ndclab.linear._common import brief, numeric
+from ndclab.linear._common import numeric
 from ndclab.linear.design import ControlLaw
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
+from ndclab.validate import show
 
 __all__ = ["check_law", "eval_coeffs", "plant_fr"]
 
@@ -20,10 +21,10 @@ def check_law(params: PlantParams, law: object) -> ControlLaw:
         numeric(law, "law")
         arr = np.atleast_1d(np.asarray(law, float))
         if arr.ndim != 1 or arr.size != 2 * params.n_disks:
-            raise ValueError(f"law={brief(law)}: state-feedback gains must have length "
+            raise ValueError(f"law={show(law)}: state-feedback gains must have length "
                              f"{2 * params.n_disks}")
         if not np.all(np.isfinite(arr)):
-            raise ValueError(f"law={brief(law)}: state-feedback gains must be finite")
+            raise ValueError(f"law={show(law)}: state-feedback gains must be finite")
         tfs = [control.tf([arr[2 * j + 1], arr[2 * j]], [1.0]) for j in range(params.n_disks)]
         law = ControlLaw.from_tfs(float(arr[0::2].sum()), tfs)
     if len(law.y) != params.n_disks:

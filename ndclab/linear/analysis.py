@@ -11,10 +11,11 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.linear._common import brief, integer, numeric, real
+from ndclab.linear._common import numeric
 from ndclab.linear._loops import check_law, eval_coeffs, plant_fr
 from ndclab.linear.design import ControlLaw
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
+from ndclab.validate import integer, real, show
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -240,7 +241,7 @@ def closed_loop_response(params: PlantParams, law: ControlLaw | ArrayLike, omega
     numeric(omega, "omega")
     w = np.atleast_1d(np.asarray(omega, float))
     if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)):
-        raise ValueError(f"omega={brief(omega)} must be finite frequencies (rad/s), shape (n,)")
+        raise ValueError(f"omega={show(omega)} must be finite frequencies (rad/s), shape (n,)")
     s = 1j * np.atleast_1d(np.asarray(omega, float))
     Gu, _ = plant_fr(params, s)
     cy = np.column_stack([eval_coeffs(c, s) for c in law.y])
@@ -420,7 +421,7 @@ def root_locus_data(L: control.LTI, gains: ArrayLike | None = None) -> control.P
         numeric(gains, "gains")
         k = np.atleast_1d(np.asarray(gains, float))
         if k.ndim != 1 or k.size == 0 or not np.all(np.isfinite(k)):
-            raise ValueError(f"gains={brief(gains)} must be finite gains, shape (n_gains,)")
+            raise ValueError(f"gains={show(gains)} must be finite gains, shape (n_gains,)")
     return control.root_locus_map(L, gains=None if gains is None else np.asarray(gains, float))
 
 

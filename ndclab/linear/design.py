@@ -11,18 +11,10 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from ndclab.linear._common import (
-    brief,
-    check_params,
-    integer,
-    nonnegative,
-    numeric,
-    positive,
-    real,
-    tf,
-)
+from ndclab.linear._common import check_params, numeric, tf
 from ndclab.rig.controllers import PID, CompiledController
 from ndclab.rig.ecp205 import KHW_MANUAL, PlantParams, plant_matrices, plant_tf_modal
+from ndclab.validate import integer, nonnegative, positive, real, show
 
 __all__ = [
     "PDGains",
@@ -214,7 +206,7 @@ class ControlLaw:
         """
         _check_channel(Cr, "Cr")
         if isinstance(Cy, str) or not isinstance(Cy, Iterable):
-            raise TypeError(f"Cy={brief(Cy)} must be a sequence, one channel per disk")
+            raise TypeError(f"Cy={show(Cy)} must be a sequence, one channel per disk")
         Cy = list(Cy)
         if not Cy:
             raise ValueError("Cy=[] must hold one feedback channel per disk")

@@ -13,7 +13,6 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.linear._common import positive
 from ndclab.linear.sampling import sampled_open_loop
 from ndclab.linear.statefb import sylvester_matrix
 from ndclab.rig.apparatus import Rig
@@ -22,6 +21,7 @@ from ndclab.rig.ecp205 import KC, KS, PlantParams, plant_ss
 from ndclab.rig.hardware import UnstableDesignWarning
 from ndclab.rig.run import Run
 from ndclab.rig.trajectory import step
+from ndclab.validate import positive
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

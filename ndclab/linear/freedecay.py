@@ -10,8 +10,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
-from ndclab.linear._common import flag, integer, nonnegative, numeric, real
+from ndclab.linear._common import numeric
 from ndclab.linear._records import check_record
+from ndclab.validate import flag, integer, nonnegative, real
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -11,7 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import signal
 
-from ndclab.linear._common import brief, flag, integer, nonnegative, numeric, positive, real
+from ndclab.linear._common import numeric
+from ndclab.validate import flag, integer, nonnegative, positive, real, show
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -316,9 +317,9 @@ def antiresonance_hz(frf: FrfEstimate, f_lo: float, f_hi: float) -> float:
     2.0
     """
     if not isinstance(frf, FrfEstimate):
-        raise TypeError(f"frf={brief(frf)} must be an FrfEstimate")
-    real(f_lo, "f_lo", allow_inf=True)
-    real(f_hi, "f_hi", allow_inf=True)
+        raise TypeError(f"frf={show(frf)} must be an FrfEstimate")
+    real(f_lo, "f_lo", inf_ok=True)
+    real(f_hi, "f_hi", inf_ok=True)
     f = frf.freq_hz
     idx = np.flatnonzero((f >= f_lo) & (f <= f_hi))
     if frf.H.ndim != 1:

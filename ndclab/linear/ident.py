@@ -8,9 +8,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import integrate
 
-from ndclab.linear._common import flag, nonnegative, numeric, positive, real
+from ndclab.linear._common import numeric
 from ndclab.linear._records import check_record
 from ndclab.linear.freedecay import FreeResponse
+from ndclab.validate import flag, nonnegative, positive, real
 
 __all__ = [
     "DiskParams", "KhwEstimate", "SpinDown", "TwoDiskParams",
@@ -340,7 +341,7 @@ def spin_down(t: ArrayLike, omega: ArrayLike, *, v_min_fraction: float = 0.05,
     """
     t, w = check_record(t, omega, "omega")
     if window_s is not None:
-        real(window_s, "window_s", allow_inf=True)
+        real(window_s, "window_s", inf_ok=True)
     if not 0 < real(v_min_fraction, "v_min_fraction") < 1:
         raise ValueError(f"{v_min_fraction=} must be in (0, 1)")
     sgn = np.sign(w[0])

@@ -11,7 +11,7 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.linear._common import check_params, positive
+from ndclab.linear._common import check_params
 from ndclab.linear.analysis import Margins, loop_margins
 from ndclab.linear.sampling import sampled_open_loop
 from ndclab.rig.apparatus import Rig
@@ -19,6 +19,7 @@ from ndclab.rig.controllers import CompiledController, Controller
 from ndclab.rig.ecp205 import KE, PlantParams, plant_matrices
 from ndclab.rig.run import Run
 from ndclab.rig.zoh import zoh_plant
+from ndclab.validate import positive
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -15,9 +15,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.linear._common import brief, integer, nonnegative, positive, real
 from ndclab.linear._records import check_record
 from ndclab.rig.trajectory import step
+from ndclab.validate import integer, nonnegative, positive, real, show
 
 if TYPE_CHECKING:
     from ndclab.rig.apparatus import Rig
@@ -151,7 +151,7 @@ def sustained_oscillation(t: ArrayLike, y: ArrayLike, *,
     """
     tt, yy = check_record(t, y, min_samples=2)
     if isinstance(early_s, str) or not isinstance(early_s, tuple | list | np.ndarray):
-        raise TypeError(f"early_s={brief(early_s)} must be a (start, end) pair (s)")
+        raise TypeError(f"early_s={show(early_s)} must be a (start, end) pair (s)")
     if len(early_s) != 2:
         raise ValueError(f"{early_s=} must be a (start, end) pair (s)")
     real(early_s[0], "early_s[0]")
@@ -194,7 +194,7 @@ def describe_step(run: Run, amplitude: float, *, effort_limit_v: float = 10.0,
     from ndclab.rig.run import Run
 
     if not isinstance(run, Run):
-        raise TypeError(f"run={brief(run)} must be a Run")
+        raise TypeError(f"run={show(run)} must be a Run")
     real(amplitude, "amplitude")
     positive(effort_limit_v, "effort_limit_v")
     integer(encoder, "encoder", 1, 3)
@@ -269,9 +269,9 @@ def oscillation_onset(rig: Rig, controller: Controller, amplitudes: Iterable[flo
     from ndclab.rig.apparatus import Rig
 
     if not isinstance(rig, Rig):
-        raise TypeError(f"rig={brief(rig)} must be a Rig")
+        raise TypeError(f"rig={show(rig)} must be a Rig")
     if isinstance(amplitudes, str) or not isinstance(amplitudes, Iterable):
-        raise TypeError(f"amplitudes={brief(amplitudes)} must be an iterable of step heights")
+        raise TypeError(f"amplitudes={show(amplitudes)} must be an iterable of step heights")
     amplitudes = list(amplitudes)
     for i, a in enumerate(amplitudes):
         real(a, f"amplitudes[{i}]")

@@ -11,8 +11,9 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike
 
-from ndclab.linear._common import check_params, positive
+from ndclab.linear._common import check_params
 from ndclab.linear.measure import SineFit, sine_fit
+from ndclab.validate import positive
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -12,10 +12,11 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.linear._common import brief, flag, integer, nonnegative, numeric, positive
+from ndclab.linear._common import numeric
 from ndclab.rig.controllers import CompiledController, Controller
 from ndclab.rig.ecp205 import KAKTKP, KC, KS, PlantParams
 from ndclab.rig.zoh import loop_radius, zoh_plant
+from ndclab.validate import flag, integer, nonnegative, positive, show
 
 __all__ = [
     "sampling_phase_lag_deg",
@@ -218,7 +219,7 @@ def _compiled(params: PlantParams, controller: Controller, Ts: float,
     positive(Ts, "Ts")
     nonnegative(amp_lag_s, "amp_lag_s")
     if not callable(getattr(controller, "compile", None)):
-        raise TypeError(f"controller={brief(controller)} must be a rig controller (with compile)")
+        raise TypeError(f"controller={show(controller)} must be a rig controller (with compile)")
     return _drop_unobservable(controller.compile(Ts, params.n_disks))
 
 

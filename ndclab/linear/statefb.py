@@ -9,18 +9,11 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.linear._common import (
-    brief,
-    check_params,
-    integer,
-    nonnegative,
-    numeric,
-    positive,
-    tf,
-)
+from ndclab.linear._common import check_params, numeric, tf
 from ndclab.linear.design import ControlLaw, PDGains, pd_gains, plant_tfs
 from ndclab.rig.controllers import StateFeedback
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
+from ndclab.validate import integer, nonnegative, positive, show
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -65,9 +58,9 @@ def sylvester_matrix(D: ArrayLike, N: ArrayLike, n_r: int) -> np.ndarray:
     integer(n_r, "n_r", 0)
     D, N = np.asarray(D, float), np.asarray(N, float)
     if D.ndim != 1 or D.size == 0 or not np.all(np.isfinite(D)):
-        raise ValueError(f"D={brief(D)} must be finite coefficients, shape (nd + 1,)")
+        raise ValueError(f"D={show(D)} must be finite coefficients, shape (nd + 1,)")
     if N.ndim != 1 or not 0 < N.size <= D.size or not np.all(np.isfinite(N)):
-        raise ValueError(f"N={brief(N)} must be finite coefficients, at most {D.size} of them")
+        raise ValueError(f"N={show(N)} must be finite coefficients, at most {D.size} of them")
     nd = D.size - 1
     rows = nd + n_r + 1
     Np = np.concatenate([np.zeros(D.size - N.size), N])
@@ -346,7 +339,7 @@ def lqr_family(params: PlantParams, Q: ArrayLike, r_values: ArrayLike) -> LqrFam
     numeric(r_values, "r_values")
     Q = np.asarray(Q, float)
     if not np.all(np.isfinite(Q)):
-        raise ValueError(f"Q={brief(Q)} must be finite")
+        raise ValueError(f"Q={show(Q)} must be finite")
     if Q.shape != A.shape:
         raise ValueError(f"Q has shape {Q.shape}; it must be {A.shape}")
     if not np.allclose(Q, Q.T) or np.min(np.linalg.eigvalsh(Q)) < -1e-12:

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ndclab.linear._common import flag, integer, nonnegative, positive, real
 from ndclab.linear.freedecay import FreeResponse, free_response
 from ndclab.linear.ident import (
     DiskParams,
@@ -27,6 +26,7 @@ from ndclab.rig.controllers import OpenLoop
 from ndclab.rig.ecp205 import PlantParams, brass_weight_inertia
 from ndclab.rig.hardware import Imperfections
 from ndclab.rig.trajectory import dwell, step
+from ndclab.validate import flag, integer, nonnegative, positive, real
 
 __all__ = ["UnitIdentification", "disk_free_oscillation", "identify_unit", "plants_from_parts"]
 

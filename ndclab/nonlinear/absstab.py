@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import minimize_scalar
 
+from ndclab import validate
 from ndclab.nonlinear.charloci import (
     as_statespace,
     check_omega,
@@ -28,7 +29,7 @@ from ndclab.nonlinear.domains import (  # noqa: F401 - part of this module's API
     finite_domain,
     sector_from_saturation,
 )
-from ndclab.nonlinear.lti import check_array, check_model, check_real
+from ndclab.nonlinear.lti import check_model
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -167,7 +168,7 @@ def _sector_matrices(Kmin, Kmax, m: int) -> tuple[np.ndarray, np.ndarray]:
     """Validate the sector [Kmin, Kmax] for an m x m system."""
     mats = []
     for name, K in (("Kmin", Kmin), ("Kmax", Kmax)):
-        K = np.atleast_2d(check_array(name, K, finite=False))
+        K = np.atleast_2d(validate.array(K, name, finite=False))
         if K.shape != (m, m):
             raise ValueError(f"{name}.shape={K.shape} must be ({m}, {m}) to match G")
         if not np.all(np.isfinite(K)):
@@ -484,7 +485,7 @@ def circle_criterion(G: ct.StateSpace | ct.TransferFunction, k1: float, k2: floa
     if G.ninputs != 1 or G.noutputs != 1:
         raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
     check_model("G", G)
-    k1, k2 = check_real("k1", k1), check_real("k2", k2)
+    k1, k2 = validate.real(k1, "k1"), validate.real(k2, "k2")
     if not k1 < k2:
         raise ValueError(f"need finite k1 < k2, got {k1=}, {k2=}")
     mimo = circle_criterion_mimo(G, [[k1]], [[k2]], n_unstable=n_unstable, omega=omega)

@@ -60,13 +60,8 @@ import control as ct
 import numpy as np
 import scipy.linalg as sla
 
-from ndclab.nonlinear.lti import (
-    as_siso,
-    check_array,
-    check_real,
-    hstack,
-    minimal_realization,
-)
+from ndclab import validate
+from ndclab.nonlinear.lti import as_siso, hstack, minimal_realization
 
 __all__ = [
     "U3NDC",
@@ -99,7 +94,7 @@ def check_limits(limits: Sequence[float], B3: float) -> np.ndarray:
     numpy.ndarray
         The limits as a float array, shape (m,).
     """
-    lim = check_array("limits", limits, finite=False)
+    lim = validate.array(limits, "limits", finite=False)
     if lim.ndim != 1 or lim.size == 0:
         raise ValueError(f"limits={list(lim.ravel())} must be a non-empty 1-d sequence")
     if not np.all(np.isfinite(lim)) or np.any(lim <= 0):
@@ -129,7 +124,7 @@ class U3NDC:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "TNDC3", as_siso(self.TNDC3, "TNDC3"))
-        check_real("B3", self.B3, positive=True)
+        validate.real(self.B3, "B3", ">0")
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,7 +144,7 @@ class U1Path:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "N", as_siso(self.N, "N"))
-        check_real("limit", self.limit, positive=True)
+        validate.real(self.limit, "limit", ">0")
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,7 +164,7 @@ class Sector:
     name: str = ""
 
     def __post_init__(self) -> None:
-        kmin, kmax = check_array("Kmin", self.Kmin), check_array("Kmax", self.Kmax)
+        kmin, kmax = validate.array(self.Kmin, "Kmin"), validate.array(self.Kmax, "Kmax")
         if not isinstance(self.name, str):
             raise TypeError(f"name={self.name!r} must be a str")
         if kmin.shape != kmax.shape or kmin.ndim != 2 or kmin.shape[0] != kmin.shape[1]:
@@ -195,7 +190,7 @@ class Sector:
         float
             The smallest L/k over the channels with k = Kmin > 0 (inf when none has).
         """
-        lim = check_array("limits", limits)
+        lim = validate.array(limits, "limits")
         kmin = np.diag(self.Kmin)[1:]
         if lim.shape != kmin.shape:
             raise ValueError(f"limits has {lim.size} entries, expected {kmin.size}")
@@ -306,7 +301,7 @@ class Architecture:
         control.StateSpace
             SISO loop transmission, minimal realisation.
         """
-        g = check_array("gains", gains)
+        g = validate.array(gains, "gains")
         if g.shape != (self.m + 2,):
             raise ValueError(f"gains has shape {g.shape}, expected ({self.m + 2},)")
         den = _ONE + (1.0 - g[-1]) * self.u3.TNDC3
@@ -335,13 +330,13 @@ class Architecture:
         Sector
             Diagonal (m+2) x (m+2) sector [A, B11, ..., B1m, B3] named ``"|u| <= u_max"``.
         """
-        check_real("u_max", u_max, positive=True)
-        if check_array("actuator", actuator, ndim=1).size != 2:
+        validate.real(u_max, "u_max", ">0")
+        if validate.array(actuator, "actuator", ndim=1).size != 2:
             raise ValueError(f"{actuator=} must be a pair (kmin, kmax)")
         lo, hi = actuator
         if not 0 <= lo < hi:
             raise ValueError(f"{actuator=} must satisfy 0 <= kmin < kmax")
-        if not 0 <= check_real("margin", margin) < 1:
+        if not 0 <= validate.real(margin, "margin") < 1:
             raise ValueError(f"{margin=} must be in [0, 1)")
         kmin = np.minimum(1.0 - margin, self.limits / u_max)
         return Sector(np.diag([lo, *kmin]), np.diag([hi] + [1.0] * (self.m + 1)),
@@ -504,7 +499,7 @@ class LinearLoop(Architecture):
         return tuple(U1Path(_ZERO, lim) for lim in self.limits_u1)
 
     def __post_init__(self) -> None:
-        if np.any(check_array("limits_u1", self.limits_u1, ndim=1) <= 0):
+        if np.any(validate.array(self.limits_u1, "limits_u1", ndim=1) <= 0):
             raise ValueError(f"limits_u1={self.limits_u1!r} must be positive")
         object.__setattr__(self, "limits_u1", tuple(float(x) for x in self.limits_u1))
         self._validate("limits_u1")

@@ -9,8 +9,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import linear_sum_assignment
 
+from ndclab import validate
 from ndclab.nonlinear import lti as _lti
-from ndclab.nonlinear.lti import check_array, check_int, check_model
+from ndclab.nonlinear.lti import check_model
 
 __all__ = [
     "NyquistCount",
@@ -111,13 +112,13 @@ def eval_ss(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
     >>> eval_ss(np.array([[-1.0]]), np.eye(1), np.eye(1), np.zeros((1, 1)), np.array([0j]))
     array([[[1.+0.j]]])
     """
-    A, B, C, D = (check_array(k, M, ndim=2) for k, M in zip("ABCD", (A, B, C, D), strict=True))
+    A, B, C, D = (validate.array(M, k, ndim=2) for k, M in zip("ABCD", (A, B, C, D), strict=True))
     n = A.shape[0]
     if A.shape != (n, n) or B.shape[0] != n or C.shape[1] != n \
             or D.shape != (C.shape[0], B.shape[1]):
         raise ValueError(f"A, B, C, D have shapes {A.shape}, {B.shape}, {C.shape}, {D.shape}; "
                          "they must be (n, n), (n, m), (p, n) and (p, m)")
-    s = np.atleast_1d(check_array("s", s, dtype=complex))
+    s = np.atleast_1d(validate.array(s, "s", dtype=complex))
     out = np.empty((s.size, C.shape[0], B.shape[1]), dtype=complex)
     if n == 0:
         out[:] = D
@@ -152,8 +153,8 @@ def default_omega(poles: ArrayLike, n: int = 1500) -> np.ndarray:
     >>> float(w[0]), float(w[-1])
     (0.001, 10000.0)
     """
-    n = check_int("n", n, 2)
-    mag = np.abs(check_array("poles", poles, dtype=complex))
+    n = validate.integer(n, "n", 2)
+    mag = np.abs(validate.array(poles, "poles", dtype=complex))
     mag = mag[mag > 1e-9]
     lo = 1e-3 * (mag.min() if mag.size else 1.0)
     hi = 1e3 * (mag.max() if mag.size else 1.0)
@@ -181,7 +182,7 @@ def check_omega(omega: ArrayLike | None) -> np.ndarray | None:
     """
     if omega is None:
         return None
-    w = check_array("omega", omega, finite=False)
+    w = validate.array(omega, "omega", finite=False)
     if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w < 0) \
             or np.any(np.diff(w) <= 0):
         raise ValueError(f"omega must be 1-D, finite, >= 0 and increasing, got {omega!r}")
@@ -217,7 +218,7 @@ def classify_poles(poles: ArrayLike) -> tuple[int, np.ndarray, np.ndarray]:
     >>> n, w.round(12)
     (1, array([0.]))
     """
-    poles = check_array("poles", poles, dtype=complex).ravel()
+    poles = validate.array(poles, "poles", dtype=complex).ravel()
     scale = max(1.0, np.max(np.abs(poles), initial=0.0))
     groups: list[list[complex]] = []
     for p in poles:  # single-linkage grouping
@@ -265,7 +266,7 @@ def nyquist_contour(omega: ArrayLike, poles: ArrayLike) -> np.ndarray:
     >>> bool(abs(s[0] - 1e-3) < 1e-12)
     True
     """
-    omega = check_array("omega", omega, ndim=1)
+    omega = validate.array(omega, "omega", ndim=1)
     if not np.any(omega > 0) or np.any(omega < 0) or np.any(np.diff(omega) <= 0):
         raise ValueError(f"omega={omega!r} must be >= 0, increasing, with a positive value")
     _, wp, spread = classify_poles(poles)
@@ -320,10 +321,10 @@ def characteristic_loci(G: ct.StateSpace | ct.TransferFunction, omega: np.ndarra
     S = as_statespace(G)
     if S.ninputs != S.noutputs:
         raise ValueError(f"G must be square, got {S.noutputs}x{S.ninputs}")
-    omega = check_array("omega", omega, ndim=1)
+    omega = validate.array(omega, "omega", ndim=1)
     Gw = eval_ss(S.A, S.B, S.C, S.D, 1j * omega)
     if K is not None:
-        K = check_array("K", K, ndim=2)
+        K = validate.array(K, "K", ndim=2)
         if K.shape != (S.ninputs, S.ninputs):
             raise ValueError(f"K.shape={K.shape} must be ({S.ninputs}, {S.ninputs}) to match G")
         Gw = K @ Gw
@@ -353,7 +354,7 @@ def count_encirclements(curve: np.ndarray, point: complex = -1.0) -> int:
     >>> count_encirclements(np.exp(1j * t), 0.0), count_encirclements(np.exp(-1j * t), 0.0)
     (1, -1)
     """
-    z = np.atleast_2d(check_array("curve", curve, dtype=complex, min_size=2))
+    z = np.atleast_2d(validate.array(curve, "curve", dtype=complex, min_size=2))
     if point is None or isinstance(point, (str, bytes, bool)) or np.ndim(point) != 0:
         raise TypeError(f"{point=} must be a complex number")
     if not np.isfinite(point):

@@ -9,8 +9,9 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab import validate
 from ndclab.nonlinear.charloci import check_omega
-from ndclab.nonlinear.lti import check_array, check_model, check_real
+from ndclab.nonlinear.lti import check_model
 
 __all__ = [
     "saturation_df",
@@ -32,7 +33,7 @@ def _positive(name: str, value: float) -> float:
 
 
 def _amplitudes(amplitude: ArrayLike) -> np.ndarray:
-    A = check_array("amplitude", amplitude, finite=False)
+    A = validate.array(amplitude, "amplitude", finite=False)
     if np.any(~np.isfinite(A)) or np.any(A <= 0):
         raise ValueError(f"amplitude={amplitude!r} must be positive and finite")
     return A
@@ -153,10 +154,10 @@ def relay_hysteresis_df(amplitude: ArrayLike, b: float, c: float) -> np.ndarray:
     >>> complex(relay_hysteresis_df(1.0, 1.0, 0.0)).real == 4 / np.pi
     True
     """
-    check_real("b", b, positive=True)
-    if not check_real("c", c) >= 0:
+    validate.real(b, "b", ">0")
+    if not validate.real(c, "c") >= 0:
         raise ValueError(f"need b > 0 and c >= 0, got {b=}, {c=}")
-    A = check_array("amplitude", amplitude)
+    A = validate.array(amplitude, "amplitude")
     if np.any(A <= c):
         raise ValueError(f"amplitude={amplitude!r} must exceed the hysteresis {c=}")
     r = c / A
@@ -180,7 +181,7 @@ class DeadZoneNonlinearity(ct.DescribingFunctionNonlinearity):
 
     def __init__(self, width: float) -> None:
         super().__init__()
-        self.width = check_real("width", width, positive=True)
+        self.width = validate.real(width, "width", ">0")
 
     def __call__(self, x: ArrayLike) -> np.ndarray:
         """Return the dead-zone output sign(x) max(|x| - width, 0)."""
@@ -202,7 +203,7 @@ class DeadZoneNonlinearity(ct.DescribingFunctionNonlinearity):
         float
             N(A) = ``deadzone_df(A, width)``.
         """
-        check_real("A", A, positive=True)
+        validate.real(A, "A", ">0")
         return float(deadzone_df(A, self.width))
 
 
@@ -265,7 +266,7 @@ def predict_limit_cycles(G: ct.StateSpace | ct.TransferFunction,
         raise TypeError(f"nonlinearity={nonlinearity!r} must be callable (a "
                         "DescribingFunctionNonlinearity or a static function)")
     omega = check_omega(omega)
-    A = check_array("amplitudes", amplitudes, finite=False)
+    A = validate.array(amplitudes, "amplitudes", finite=False)
     if A.ndim != 1 or A.size < 2 or not np.all(np.isfinite(A)) or np.any(A <= 0) \
             or np.any(np.diff(A) <= 0):
         raise ValueError(f"amplitudes={amplitudes!r} must be finite, positive and increasing")
@@ -329,7 +330,7 @@ class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
 
     def __init__(self, amplitudes: ArrayLike, gains: ArrayLike) -> None:
         super().__init__()
-        a = check_array("amplitudes", amplitudes, finite=False)
+        a = validate.array(amplitudes, "amplitudes", finite=False)
         g = np.asarray(gains)
         if a.ndim != 1 or a.size < 2 or np.any(~np.isfinite(a)) or np.any(a <= 0) \
                 or np.any(np.diff(a) <= 0):
@@ -356,7 +357,7 @@ class GainTableNonlinearity(ct.DescribingFunctionNonlinearity):
         complex or float
             N(A): complex for a complex table, float otherwise.
         """
-        if not check_real("A", A) >= 0:
+        if not validate.real(A, "A") >= 0:
             raise ValueError(f"{A=} must be non-negative")
         if A == 0:
             g = self.gains[0]

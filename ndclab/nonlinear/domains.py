@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.nonlinear.lti import check_array, check_real
+from ndclab import validate
 
 __all__ = ["FiniteDomainResult", "finite_domain", "sector_from_saturation"]
 @dataclass(frozen=True)
@@ -74,8 +74,8 @@ def finite_domain(saturation_limits: ArrayLike, sector_lower_bounds: ArrayLike, 
     >>> round(r.domain, 4), round(100 * r.ratio, 1)
     (0.0061, 3.1)
     """
-    L = np.atleast_1d(check_array("saturation_limits", saturation_limits, finite=False))
-    k = np.atleast_1d(check_array("sector_lower_bounds", sector_lower_bounds, finite=False))
+    L = np.atleast_1d(validate.array(saturation_limits, "saturation_limits", finite=False))
+    k = np.atleast_1d(validate.array(sector_lower_bounds, "sector_lower_bounds", finite=False))
     if L.shape != k.shape or L.ndim != 1:
         raise ValueError(f"saturation_limits (shape {L.shape}) and sector_lower_bounds "
                          f"(shape {k.shape}) must be 1-D of equal length")
@@ -85,7 +85,7 @@ def finite_domain(saturation_limits: ArrayLike, sector_lower_bounds: ArrayLike, 
         raise ValueError(f"saturation_limits={L.tolist()} must be positive")
     if np.any(~(k > 0)) or np.any(k > 1):
         raise ValueError(f"sector_lower_bounds={k.tolist()} must lie in (0, 1]")
-    check_real("actuator_range", actuator_range, positive=True)
+    validate.real(actuator_range, "actuator_range", ">0")
     d = L / k
     return FiniteDomainResult(limits=L, lower_bounds=k, domains=d, domain=float(d.min()),
                               ratios=d / actuator_range, ratio=float(d.min() / actuator_range),
@@ -114,6 +114,6 @@ def sector_from_saturation(limit: float, domain: float) -> float:
     >>> round(sector_from_saturation(0.0055, 0.2), 4)
     0.0275
     """
-    check_real("limit", limit, positive=True)
-    check_real("domain", domain, positive=True)
+    validate.real(limit, "limit", ">0")
+    validate.real(domain, "domain", ">0")
     return float(min(1.0, limit / domain))

@@ -8,7 +8,7 @@ import numpy as np
 import scipy.signal as sps
 from numpy.typing import ArrayLike
 
-from ndclab.nonlinear.lti import check_array, check_int, check_real
+from ndclab import validate
 
 __all__ = ["LimitCycle", "detect_limit_cycle"]
 
@@ -89,15 +89,15 @@ def detect_limit_cycle(y: ArrayLike, fs: float, *, n_segments: int = 2,
     >>> detect_limit_cycle(rng.standard_normal(t.size), 5000) is None
     True
     """
-    y = check_array("y", y, finite=False)  # a record that diverged (NaN) gives None
+    y = validate.array(y, "y", finite=False)  # a record that diverged (NaN) gives None
     if y.ndim != 1:
         raise ValueError(f"y must be 1-d, got shape {y.shape}")
-    check_real("fs", fs, positive=True)
-    check_int("n_segments", n_segments, 2)
-    check_real("resolution_hz", resolution_hz, positive=True)
-    if not 0 < check_real("min_concentration", min_concentration) <= 1:
+    validate.real(fs, "fs", ">0")
+    validate.integer(n_segments, "n_segments", 2)
+    validate.real(resolution_hz, "resolution_hz", ">0")
+    if not 0 < validate.real(min_concentration, "min_concentration") <= 1:
         raise ValueError(f"{min_concentration=} must be in (0, 1]")
-    if check_real("min_amplitude", min_amplitude) < 0:
+    if validate.real(min_amplitude, "min_amplitude") < 0:
         raise ValueError(f"{min_amplitude=} must be non-negative")
     half = y[y.size // 2 :]
     seg_len = half.size // n_segments

@@ -6,7 +6,7 @@ import control
 import numpy as np
 import scipy.linalg
 
-from ndclab.nonlinear.lti import check_real
+from ndclab import validate
 
 __all__ = ["real_zero", "real_pole", "complex_zeros", "complex_poles", "lead", "zpk_hz", "cascade"]
 
@@ -14,14 +14,14 @@ _TWO_PI = 2.0 * np.pi
 
 
 def _check_f(name: str, f_hz: float) -> float:
-    f = check_real(name, f_hz)
+    f = validate.real(f_hz, name)
     if not np.isfinite(f) or f <= 0.0:
         raise ValueError(f"{name}={f_hz!r} must be a positive, finite frequency in Hz")
     return f
 
 
 def _check_zeta(zeta: float) -> float:
-    z = check_real("zeta", zeta)
+    z = validate.real(zeta, "zeta")
     if not np.isfinite(z) or z <= 0.0:
         raise ValueError(f"zeta={zeta!r} must be positive (0 < zeta)")
     return z
@@ -147,7 +147,7 @@ def lead(f_center_hz: float, octaves: float = 2.0) -> control.TransferFunction:
     36.87
     """
     f = _check_f("f_center_hz", f_center_hz)
-    octv = check_real("octaves", octaves)
+    octv = validate.real(octaves, "octaves")
     if not np.isfinite(octv) or octv <= 0.0:
         raise ValueError(f"{octaves=} must be positive")
     r = 2.0 ** (octv / 2.0)
@@ -194,7 +194,7 @@ def cascade(*factors: control.TransferFunction, gain: float = 1.0) -> control.St
     """
     if not factors:
         raise ValueError("factors must not be empty")
-    check_real("gain", gain)
+    validate.real(gain, "gain")
     nums: list[np.ndarray] = []
     dens: list[np.ndarray] = []
     for i, f in enumerate(factors):

@@ -14,7 +14,8 @@ import numpy as np
 import scipy.optimize
 from numpy.typing import ArrayLike
 
-from ndclab.nonlinear.lti import check_array, check_model, check_real
+from ndclab import validate
+from ndclab.nonlinear.lti import check_model
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -71,7 +72,7 @@ def feedback_db(T: control.LTI, f_hz: ArrayLike) -> float | np.ndarray:
     40.0
     """
     _check_siso(T)
-    f = check_array("f_hz", f_hz, finite=False)
+    f = validate.array(f_hz, "f_hz", finite=False)
     if np.any(~np.isfinite(f)) or np.any(f < 0):
         raise ValueError(f"{f_hz=} must be non-negative frequencies")
     out = 20.0 * np.log10(np.abs(1.0 + _fresp(T, f)))
@@ -98,7 +99,7 @@ def min_feedback_db(T: control.LTI, f_band: tuple[float, float] = (_F_LO, 10.0))
     >>> round(min_feedback_db(control.tf([99.0], [1.0]), (1.0, 10.0)), 3)
     40.0
     """
-    if check_array("f_band", f_band, finite=False, ndim=1).size != 2:
+    if validate.array(f_band, "f_band", finite=False, ndim=1).size != 2:
         raise ValueError(f"{f_band=} must be a pair (f_lo, f_hi)")
     lo, hi = (float(v) for v in f_band)
     if not (0 < lo < hi and np.isfinite(hi)):
@@ -199,8 +200,8 @@ def functional_bandwidth_hz(T: control.LTI, tol_db: float = 3.0,
     10.0
     """
     _check_siso(T)
-    check_real("tol_db", tol_db, positive=True)
-    check_real("large_db", large_db)
+    validate.real(tol_db, "tol_db", ">0")
+    validate.real(large_db, "large_db")
     fc = crossover_hz(T)
     f = _grid(_F_LO, fc, 3000)
     mag = 20.0 * np.log10(np.abs(_fresp(T, f)))
@@ -442,7 +443,7 @@ def loop_report(T: control.LTI, f_functional_hz: float = 10.0) -> LoopReport:
     (40, True, True)
     """
     _check_siso(T)
-    f = check_real("f_functional_hz", f_functional_hz)
+    f = validate.real(f_functional_hz, "f_functional_hz")
     if not np.isfinite(f) or f <= 0.0:
         raise ValueError(f"f_functional_hz={f_functional_hz!r} must be a positive, finite "
                          "frequency in Hz")
@@ -485,8 +486,8 @@ def plot_nichols(T: control.LTI, ax: Axes | None = None, f_hz: ArrayLike | None 
     'phase (deg)'
     """
     _check_siso(T)
-    check_real("m_db", m_db, positive=True)
-    if f_hz is not None and np.any(check_array("f_hz", f_hz, ndim=1, min_size=1) <= 0):
+    validate.real(m_db, "m_db", ">0")
+    if f_hz is not None and np.any(validate.array(f_hz, "f_hz", ndim=1, min_size=1) <= 0):
         raise ValueError(f"{f_hz=} must be positive frequencies")
     if ax is None:
         import matplotlib.pyplot as plt

@@ -13,117 +13,11 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike
 
+from ndclab import validate
+
 __all__ = ["as_siso", "freqresp_siso", "hstack", "minimal_realization", "siso_ratio",
            "sparse_realization", "zpk_to_ss"]
 
-
-def check_real(name: str, value: Any, *, positive: bool = False) -> float:
-    """Validate a finite real scalar argument (positive if asked) and return it as a float.
-
-    Parameters
-    ----------
-    name : str
-        Name of the argument, used in the error messages.
-    value : float
-        The argument; a str, None, bool, complex or sequence is a TypeError.
-    positive : bool
-        Require ``value > 0``.
-
-    Returns
-    -------
-    float
-        ``float(value)``.
-
-    Examples
-    --------
-    >>> check_real("Ts", 0.5, positive=True)
-    0.5
-    """
-    if value is None or isinstance(value, (str, bytes, bool, np.bool_, complex,
-                                           np.complexfloating)):
-        raise TypeError(f"{name}={value!r} must be a real number")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}={value!r} must be a real number") from None
-    if not np.isfinite(x) or (positive and not x > 0):
-        raise ValueError(f"{name}={value!r} must be {'positive and ' * positive}finite")
-    return x
-
-
-def check_int(name: str, value: Any, minimum: int) -> int:
-    """Validate an integer argument (not a bool or a float) of at least `minimum`.
-
-    Parameters
-    ----------
-    name : str
-        Name of the argument, used in the error messages.
-    value : int
-        The argument.
-    minimum : int
-        Smallest allowed value.
-
-    Returns
-    -------
-    int
-        ``int(value)``.
-
-    Examples
-    --------
-    >>> check_int("n", 5, 2)
-    5
-    """
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name}={value!r} must be an integer")
-    if value < minimum:
-        raise ValueError(f"{name}={value!r} must be >= {minimum}")
-    return int(value)
-
-
-def check_array(name: str, value: Any, *, dtype: type = float, finite: bool = True,
-                ndim: int | None = None, min_size: int = 0) -> np.ndarray:
-    """Validate a numeric array argument and return it as an array of `dtype`.
-
-    Parameters
-    ----------
-    name : str
-        Name of the argument, used in the error messages.
-    value : array_like
-        The argument; None, text or (for a real `dtype`) complex numbers are a TypeError.
-    dtype : type
-        ``float`` or ``complex``.
-    finite : bool
-        Require every entry to be finite.
-    ndim : int or None
-        Required number of dimensions (None: any).
-    min_size : int
-        Smallest number of entries.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``np.asarray(value, dtype=dtype)``.
-
-    Examples
-    --------
-    >>> check_array("omega", [0, 1, 10], ndim=1, min_size=2)
-    array([ 0.,  1., 10.])
-    """
-    kind = None if value is None else np.asarray(value).dtype.kind
-    if kind is None or kind in "USV" or (kind == "c" and dtype is float):
-        raise TypeError(f"{name}={value!r} must be an array of {dtype.__name__} numbers")
-    try:
-        a = np.asarray(value, dtype=dtype)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}={value!r} must be an array of {dtype.__name__} numbers") \
-            from None
-    if ndim is not None and a.ndim != ndim:
-        raise ValueError(f"{name}={value!r} must be {ndim}-d, got shape {a.shape}")
-    if a.size < min_size:
-        raise ValueError(f"{name}={value!r} must have at least {min_size} entries")
-    if finite and not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}={value!r} must be finite")
-    return a
 
 
 def check_model(name: str, sys: Any) -> None:
@@ -170,7 +64,7 @@ def as_siso(sys: ct.StateSpace | ct.TransferFunction | float, name: str) -> ct.S
     if not isinstance(name, str):
         raise TypeError(f"{name=} must be a str")
     if isinstance(sys, (int, float, np.floating, np.integer)) and not isinstance(sys, bool):
-        return ct.ss([], [], [], [[check_real(name, sys)]])
+        return ct.ss([], [], [], [[validate.real(sys, name)]])
     if not isinstance(sys, (ct.StateSpace, ct.TransferFunction)):
         raise TypeError(f"{name} must be a control.StateSpace or TransferFunction, got {type(sys)}")
     if sys.ninputs != 1 or sys.noutputs != 1:
@@ -231,7 +125,7 @@ def minimal_realization(sys: ct.StateSpace, rtol: float = 1e-9) -> ct.StateSpace
     if not isinstance(sys, ct.StateSpace):
         raise TypeError(f"sys must be a control.StateSpace, got {type(sys)}")
     check_model("sys", sys)
-    check_real("rtol", rtol, positive=True)
+    validate.real(rtol, "rtol", ">0")
     if sys.nstates == 0:
         return sys
     A, B, C, D = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
@@ -291,8 +185,9 @@ def zpk_to_ss(z: Sequence[complex], p: Sequence[complex], k: float) -> ct.StateS
         Series connection of first- and second-order sections, balanced by a diagonal
         similarity.
     """
-    z, p = check_array("z", z, dtype=complex, ndim=1), check_array("p", p, dtype=complex, ndim=1)
-    check_real("k", k)
+    z = validate.array(z, "z", dtype=complex, ndim=1)
+    p = validate.array(p, "p", dtype=complex, ndim=1)
+    validate.real(k, "k")
     if z.size > p.size:
         raise ValueError(f"improper zpk: {z.size=} > {p.size=}")
     pg, zg = _groups(p), _groups(z)
@@ -395,8 +290,8 @@ def siso_ratio(num: ct.StateSpace | ct.TransferFunction | float,
     >>> round(float(R.D[0, 0]), 6), R.nstates
     (2.0, 0)
     """
-    check_real("roll_off_hz", roll_off_hz, positive=True)
-    check_real("rtol", rtol, positive=True)
+    validate.real(roll_off_hz, "roll_off_hz", ">0")
+    validate.real(rtol, "rtol", ">0")
     zn, pn, kn = _zpk(as_siso(num, "num"))
     zd, pd, kd = _zpk(as_siso(den, "den"))
     if kd == 0.0:
@@ -477,7 +372,8 @@ def sparse_realization(A: np.ndarray, B: np.ndarray,
     >>> round(float(Cr @ np.linalg.solve(-Ar, Br)), 6)  # DC gain 1e6 / 2 kept
     500000.0
     """
-    A, B, C = check_array("A", A, ndim=2), check_array("B", B, ndim=1), check_array("C", C, ndim=1)
+    A = validate.array(A, "A", ndim=2)
+    B, C = validate.array(B, "B", ndim=1), validate.array(C, "C", ndim=1)
     if A.shape[1] != A.shape[0]:
         raise ValueError(f"A.shape={A.shape} must be square")
     for name, v in (("B", B), ("C", C)):
@@ -524,7 +420,7 @@ def freqresp_siso(sys: ct.StateSpace, s: ArrayLike) -> np.ndarray:
     if not isinstance(sys, ct.StateSpace):
         raise TypeError(f"sys must be a control.StateSpace, got {type(sys)}")
     check_model("sys", sys)
-    s = check_array("s", s, dtype=complex).ravel()
+    s = validate.array(s, "s", dtype=complex).ravel()
     A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)[:, :1]
     C, D = np.asarray(sys.C, dtype=float)[:1], complex(np.asarray(sys.D)[0, 0])
     if A.shape[0] == 0:

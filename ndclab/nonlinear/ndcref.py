@@ -6,9 +6,9 @@ import control as ct
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab import validate
 from ndclab.nonlinear import mechanism_kernel as MK
 from ndclab.nonlinear.architectures import Architecture
-from ndclab.nonlinear.lti import check_array
 from ndclab.nonlinear.ndcsim import (
     Plant,
     channel_gains,
@@ -143,7 +143,7 @@ def reference_simulation(arch: Architecture, plant: Plant, d: ArrayLike, fs: flo
     """
     if method not in ("input_output_response", "loop"):
         raise ValueError(f"method={method!r} must be 'input_output_response' or 'loop'")
-    d = check_array("d", d, ndim=1, min_size=1)
+    d = validate.array(d, "d", ndim=1, min_size=1)
     sys = reference_nlsys(arch, plant, fs, gains)
     if method == "loop":
         x, out = np.zeros(sys.nstates), np.empty((2, d.size))

@@ -32,11 +32,12 @@ import numpy as np
 import scipy.signal as sps
 from numpy.typing import ArrayLike
 
+from ndclab import validate
 from ndclab.nonlinear import _ndc_kernel as K
 from ndclab.nonlinear import mechanism_kernel as MK
 from ndclab.nonlinear.architectures import Architecture, as_siso
 from ndclab.nonlinear.limitcycle import LimitCycle, detect_limit_cycle
-from ndclab.nonlinear.lti import check_array, check_real, freqresp_siso, sparse_realization
+from ndclab.nonlinear.lti import freqresp_siso, sparse_realization
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -148,7 +149,7 @@ def discretize_bank(arch: Architecture, fs: float, gains: ArrayLike | None = Non
         The stacked sparse realisation of [C, N11..N1m, TNDC3] and the algebraic-loop data.
     """
     kg = channel_gains(arch, gains)
-    check_real("fs", fs, positive=True)
+    validate.real(fs, "fs", ">0")
     Ts = 1.0 / fs
     blocks = tustin_blocks(arch, Ts)
     n = np.array([b.nstates for b in blocks], dtype=np.int64)
@@ -262,7 +263,7 @@ class Result:
         x = {"y": self.y, "u": self.u, "d": self.d}.get(signal)
         if x is None:
             raise ValueError(f"{signal=} must be 'y', 'u' or 'd'")
-        check_real("resolution_hz", resolution_hz, positive=True)
+        validate.real(resolution_hz, "resolution_hz", ">0")
         nper = min(x.size, int(round(self.fs / resolution_hz)))
         return sps.welch(x, fs=self.fs, nperseg=nper, detrend="constant")
 
@@ -357,13 +358,13 @@ def zoh_plant(plant: ct.StateSpace | ct.TransferFunction,
 
 def _disturbance(n: int, d_rms: float, rng, d) -> np.ndarray:
     if d is not None:
-        d = check_array("d", d, finite=False, min_size=1)
+        d = validate.array(d, "d", finite=False, min_size=1)
         if d.shape != (n,):
             raise ValueError(f"d has shape {d.shape}, expected ({n},)")
         if not np.all(np.isfinite(d)):
             raise ValueError("d must be finite")
         return d.copy()
-    if check_real("d_rms", d_rms) < 0:
+    if validate.real(d_rms, "d_rms") < 0:
         raise ValueError(f"{d_rms=} must be non-negative")
     if d_rms == 0:
         return np.zeros(n)
@@ -399,7 +400,7 @@ def channel_gains(arch: Architecture, gains: ArrayLike | None) -> np.ndarray:
                         "LinearLoop)")
     if gains is None:
         return np.ones(arch.m + 2)
-    g = check_array("gains", gains)
+    g = validate.array(gains, "gains")
     if g.shape != (arch.m + 2,):
         raise ValueError(f"gains has shape {g.shape}, expected ({arch.m + 2},)")
     return g
@@ -449,8 +450,8 @@ def simulate(arch: Architecture, plant: Plant, *, duration_s: float = 8.0, fs: f
     >>> r.y.shape, r.diverged
     ((1000,), False)
     """
-    check_real("duration_s", duration_s, positive=True)
-    check_real("blowup", blowup, positive=True)
+    validate.real(duration_s, "duration_s", ">0")
+    validate.real(blowup, "blowup", ">0")
     if label is not None and not isinstance(label, str):
         raise TypeError(f"{label=} must be a str or None")
     kg = channel_gains(arch, gains)
@@ -516,10 +517,10 @@ def simulate_batch(archs: Mapping[str, Architecture], plant: Plant, *,
     if not table:
         raise ValueError(f"levels={levels!r} must not be empty")
     for key, rms in table.items():
-        if check_real(f"levels[{key!r}]", rms) < 0:
+        if validate.real(rms, f"levels[{key!r}]") < 0:
             raise ValueError(f"levels[{key!r}]={rms!r} must be non-negative")
-    fs = check_real("fs", kw.get("fs", 5000.0), positive=True)
-    n = int(round(check_real("duration_s", kw.get("duration_s", 8.0), positive=True) * fs))
+    fs = validate.real(kw.get("fs", 5000.0), "fs", ">0")
+    n = int(round(validate.real(kw.get("duration_s", 8.0), "duration_s", ">0") * fs))
     out = {}
     for key, rms in table.items():
         d = _disturbance(n, float(rms), rng, None)
@@ -565,7 +566,7 @@ def spectral_feedback_db(result: Result, plant: ct.StateSpace | ct.TransferFunct
     if not isinstance(result, Result):
         raise TypeError(f"result must be a Result, got {type(result)}")
     P = as_siso(plant, "plant")
-    check_real("resolution_hz", resolution_hz, positive=True)
+    validate.real(resolution_hz, "resolution_hz", ">0")
     f, syy = result.spectrum("y", resolution_hz)
     _, sdd = result.spectrum("d", resolution_hz)
     f, syy, sdd = f[1:], syy[1:], sdd[1:]

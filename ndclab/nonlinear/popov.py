@@ -10,8 +10,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import minimize_scalar
 
+from ndclab import validate
 from ndclab.nonlinear.charloci import check_omega, default_omega, eval_ss, minimal_realization
-from ndclab.nonlinear.lti import check_model, check_real
+from ndclab.nonlinear.lti import check_model
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -207,7 +208,7 @@ def popov_criterion(G: ct.StateSpace | ct.TransferFunction, k: float, *,
     if G.ninputs != 1 or G.noutputs != 1:
         raise ValueError(f"G must be SISO, got {G.noutputs}x{G.ninputs}")
     check_model("G", G)
-    k = check_real("k", k, positive=True)
+    k = validate.real(k, "k", ">0")
     S = minimal_realization(G)
     poles = np.linalg.eigvals(S.A) if S.nstates else np.zeros(0)
     if np.any(poles.real >= 0):

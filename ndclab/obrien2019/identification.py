@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
-from ndclab.obrien2019 import _checks
+from ndclab import validate
 from ndclab.obrien2019.voicecoil import Mechanism, as_generator, simulate_open_loop
 
 if TYPE_CHECKING:
@@ -72,12 +72,12 @@ def identify_at_rms(mech: Mechanism, rms_v: float, *, rng: np.random.Generator |
 
     if not isinstance(mech, Mechanism):
         raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
-    _checks.real(rms_v, "rms_v", "positive")
-    _checks.real(fs, "fs", "positive")
-    _checks.real(duration_s, "duration_s", "positive")
+    validate.real(rms_v, "rms_v", ">0")
+    validate.real(fs, "fs", ">0")
+    validate.real(duration_s, "duration_s", ">0")
     if nperseg is not None:
-        _checks.integer(nperseg, "nperseg")
-    _checks.flag(saturate, "saturate")
+        validate.integer(nperseg, "nperseg")
+    validate.flag(saturate, "saturate")
     gen = as_generator(rng)
     n = int(round(duration_s * fs))
     if n < 16:
@@ -151,9 +151,9 @@ def choose_eps1(mech: Mechanism, *, rng: np.random.Generator | int, tol_db: floa
     >>> bool(0.03 < e < 0.06)
     True
     """
-    _checks.real(tol_db, "tol_db", "positive")
-    _checks.real(ref_rms, "ref_rms", "positive")
-    grid = np.sort(_checks.array(rms_grid, "rms_grid"))
+    validate.real(tol_db, "tol_db", ">0")
+    validate.real(ref_rms, "ref_rms", ">0")
+    grid = np.sort(validate.array(rms_grid, "rms_grid"))
     if grid.ndim != 1 or grid.size < 2 or np.any(~(grid > 0)):
         raise ValueError(f"{rms_grid=} must hold at least two positive rms values (1-D)")
     band = _check_band(f_band)
@@ -242,7 +242,7 @@ def fit_diminishing_models(mech: Mechanism, *, rng: np.random.Generator | int,
     """
     if not isinstance(mech, Mechanism):
         raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
-    arr = _checks.array(rms_v, "rms_v")
+    arr = validate.array(rms_v, "rms_v")
     if arr.ndim != 1 or arr.size == 0 or np.any(~(arr > 0)):
         raise ValueError(f"{rms_v=} must be positive rms values (1-D, not empty)")
     levels = tuple(float(r) for r in arr)

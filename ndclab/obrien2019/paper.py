@@ -12,6 +12,7 @@ from dataclasses import dataclass, fields
 import control
 import numpy as np
 
+from ndclab import validate
 from ndclab.nonlinear.architectures import Sector
 from ndclab.nonlinear.loopfactors import (
     cascade,
@@ -22,7 +23,6 @@ from ndclab.nonlinear.loopfactors import (
 )
 from ndclab.nonlinear.lti import minimal_realization, zpk_to_ss
 from ndclab.nonlinear.ndcdesign import GDNDC, design_gdndc, design_u3ndc
-from ndclab.obrien2019 import _checks
 from ndclab.obrien2019.voicecoil import surrogate_plant
 
 __all__ = ["NscDesign", "nyquist_stable_controller", "paper_sector", "surrogate_cas",
@@ -72,7 +72,7 @@ class NscDesign:
 
     def __post_init__(self):
         for f in fields(self):
-            _checks.real(getattr(self, f.name), f.name, "positive")
+            validate.real(getattr(self, f.name), f.name, ">0")
 
 
 def nyquist_stable_controller(P: control.LTI,
@@ -160,7 +160,7 @@ def paper_sector(number: int) -> Sector:
         2: ([0.5, 0.0275, 0.9999], [1, 1, 1]),
         3: ([0, 0.999, 0.95, 0.9, 0.84, 0.999], [0.33, 1, 1, 1, 1, 1]),
     }
-    if _checks.integer(number, "number") not in table:
+    if validate.integer(number, "number") not in table:
         raise ValueError(f"{number=} must be 1, 2 or 3")
     kmin, kmax = table[number]
     return Sector(np.diag(kmin), np.diag(kmax), name=f"Sector {number}")
@@ -215,8 +215,8 @@ def surrogate_cas(P: control.LTI, design: NscDesign | None = None, pole_hz: floa
     6
     """
     for name, v in (("pole_hz", pole_hz), ("pair_hz", pair_hz)):
-        _checks.real(v, name, "positive")
-    if not 0 < _checks.real(pair_zeta, "pair_zeta") < 1:
+        validate.real(v, name, ">0")
+    if not 0 < validate.real(pair_zeta, "pair_zeta") < 1:
         raise ValueError(f"{pair_zeta=} must be in (0, 1)")
     d = NscDesign() if design is None else design
     C = nyquist_stable_controller(P, d)
@@ -262,8 +262,8 @@ def surrogate_gdndc(limit: float = 0.0055, B3: float = 0.2) -> tuple[control.Sta
     >>> gd.m
     1
     """
-    _checks.real(limit, "limit", "positive")
-    _checks.real(B3, "B3", "positive")
+    validate.real(limit, "limit", ">0")
+    validate.real(B3, "B3", ">0")
     P = surrogate_plant()
     C = nyquist_stable_controller(P)
     CAS = surrogate_cas(P)

@@ -18,9 +18,9 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab import validate
 from ndclab.nonlinear import mechanism_kernel as _mk
 from ndclab.nonlinear.loopfactors import zpk_hz
-from ndclab.obrien2019 import _checks
 
 __all__ = [
     "as_generator",
@@ -122,9 +122,9 @@ class Mechanism:
     def __post_init__(self):
         for name in ("mass_kg", "damping_ns_per_m", "force_per_volt", "sensor_v_per_m",
                      "u_limit_v", "max_substep_s", "stribeck_m_per_s"):
-            _checks.real(getattr(self, name), name, "positive", inf_ok=name == "u_limit_v")
+            validate.real(getattr(self, name), name, ">0", inf_ok=name == "u_limit_v")
         for name in ("spring_n_per_m", "friction_n", "breakaway_n", "presliding_n_per_m"):
-            _checks.real(getattr(self, name), name, "non-negative")
+            validate.real(getattr(self, name), name, ">=0")
         if self.breakaway_n < self.friction_n:
             raise ValueError(f"breakaway_n={self.breakaway_n!r} must be >= "
                              f"friction_n={self.friction_n!r}")
@@ -136,7 +136,7 @@ class Mechanism:
                 if isinstance(item, tuple) and len(item) != 2:
                     raise ValueError(f"{name} item {item!r} must be f_hz or (f_hz, zeta)")
                 for x in item if isinstance(item, tuple) else (item,):
-                    _checks.real(x, f"{name} item", "positive")
+                    validate.real(x, f"{name} item", ">0")
 
     def rest_of_plant(self) -> control.StateSpace:
         """Return R(s): sensor lag, helical-spring pair and high-frequency modes (unity DC gain).
@@ -208,7 +208,7 @@ class Mechanism:
         >>> int(p[1]), Mechanism().initial_state().shape
         (4, (10,))
         """
-        _checks.real(dt, "dt", "positive")
+        validate.real(dt, "dt", ">0")
         nsub = max(1, int(np.ceil(dt / self.max_substep_s - 1e-9)))
         Rd = control.c2d(self.rest_of_plant(), dt / nsub, "zoh")
         nr = Rd.nstates
@@ -281,8 +281,8 @@ def simulate_open_loop(mech: Mechanism, u: ArrayLike, fs: float) -> np.ndarray:
     """
     if not isinstance(mech, Mechanism):
         raise TypeError(f"mech must be a Mechanism, got {type(mech).__name__}")
-    _checks.real(fs, "fs", "positive")
-    u = np.ascontiguousarray(_checks.array(u, "u"))
+    validate.real(fs, "fs", ">0")
+    u = np.ascontiguousarray(validate.array(u, "u"))
     if u.ndim != 1 or u.size == 0:
         raise ValueError(f"u must be one-dimensional and not empty, got shape {u.shape}")
     dt = 1.0 / float(fs)
@@ -314,8 +314,8 @@ class InputDomains:
     act: float = 0.2
 
     def __post_init__(self):
-        _checks.real(self.act, "act", "positive")
-        if not (0.0 < _checks.real(self.eps1, "eps1") < self.act):
+        validate.real(self.act, "act", ">0")
+        if not (0.0 < validate.real(self.eps1, "eps1") < self.act):
             raise ValueError(f"eps1={self.eps1!r} must satisfy 0 < eps1 < act={self.act!r}")
 
     def classify(self, u: ArrayLike) -> np.ndarray:
@@ -337,7 +337,7 @@ class InputDomains:
         >>> InputDomains(0.05, 0.2).classify([0.01, -0.1, 0.3, 0.05])
         array([1, 2, 3, 1], dtype=int8)
         """
-        a = np.abs(_checks.array(u, "u"))
+        a = np.abs(validate.array(u, "u"))
         out = np.full(a.shape, 2, dtype=np.int8)
         out[a <= self.eps1] = 1
         out[a > self.act] = 3
@@ -421,7 +421,7 @@ def disturbance_rms(level: int, fs: float = _FS_REF) -> float:
         raise TypeError(f"level must be an int 0-4, got {level!r}")
     if not 0 <= int(level) < len(DISTURBANCE_LEVELS_VRMS):
         raise ValueError(f"{level=} must be 0, 1, 2, 3 or 4")
-    _checks.real(fs, "fs", "positive")
+    validate.real(fs, "fs", ">0")
     return float(DISTURBANCE_LEVELS_VRMS[int(level)] * np.sqrt(fs / _FS_REF))
 
 
@@ -452,7 +452,7 @@ def disturbance_levels(levels: Iterable[int] = (0, 1, 2, 3, 4),
     if not levels:
         raise ValueError(f"{levels=} must not be empty")
     for lev in levels:
-        _checks.integer(lev, "levels item", 0, len(DISTURBANCE_LEVELS_VRMS) - 1)
+        validate.integer(lev, "levels item", 0, len(DISTURBANCE_LEVELS_VRMS) - 1)
     return {int(lev): disturbance_rms(lev, fs) for lev in levels}
 
 
@@ -481,6 +481,6 @@ def disturbance(level: int, n: int, fs: float, rng: np.random.Generator | int) -
     >>> d.shape, round(float(d.std()), 2)
     ((50000,), 0.1)
     """
-    _checks.integer(n, "n", 0)
+    validate.integer(n, "n", 0)
     sigma = disturbance_rms(level, fs)
     return sigma * as_generator(rng).standard_normal(int(n))

@@ -13,7 +13,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ndclab.rig import _kernels
-from ndclab.rig._checks import real_array
 from ndclab.rig.controllers import Callback, CompiledController
 from ndclab.rig.ecp205 import KE
 from ndclab.rig.hardware import DISTURBANCE_NM_PER_V, Disturbance
@@ -21,6 +20,7 @@ from ndclab.rig.run import Abort, Run
 from ndclab.rig.trajectory import Trajectory
 from ndclab.rig.units import rad_to_counts
 from ndclab.rig.zoh import zoh_plant
+from ndclab.validate import real_array
 
 if TYPE_CHECKING:
     from ndclab.rig.apparatus import Rig

@@ -11,7 +11,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.rig._checks import real_array
 from ndclab.rig._engine import Setup, execute, run_callback
 from ndclab.rig.controllers import Callback, CompiledController, Controller, compile_controller
 from ndclab.rig.ecp205 import (
@@ -35,6 +34,7 @@ from ndclab.rig.hardware import (
 from ndclab.rig.run import Run
 from ndclab.rig.trajectory import Trajectory
 from ndclab.rig.zoh import loop_radius
+from ndclab.validate import real_array
 
 __all__ = [
     "Rig",

@@ -11,9 +11,9 @@ from numpy.typing import ArrayLike
 
 from ndclab.rig._checks import check_ts as _check_ts
 from ndclab.rig._checks import one_to_three as _one_to_three
-from ndclab.rig._checks import real as _real
-from ndclab.rig._checks import real_array as _real_array
 from ndclab.rig._checks import resolve_ts as _resolve_ts
+from ndclab.validate import real as _real
+from ndclab.validate import real_array as _real_array
 
 if TYPE_CHECKING:
     import control

@@ -9,8 +9,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ndclab.rig._checks import one_to_three, real_array
+from ndclab.rig._checks import one_to_three
 from ndclab.rig.units import COUNTS_PER_REV
+from ndclab.validate import real_array
 
 if TYPE_CHECKING:
     import control

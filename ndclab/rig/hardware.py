@@ -8,9 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.rig._checks import one_to_three, real, real_array
+from ndclab.rig._checks import one_to_three
 from ndclab.rig.ecp205 import DISK_PARTS, KAKTKP, NOMINAL_UNIT, UnitHardware
 from ndclab.rig.trajectory import Trajectory
+from ndclab.validate import real, real_array
 
 __all__ = [
     "DISTURBANCE_NM_PER_V",

@@ -10,8 +10,8 @@ import numpy as np
 from matplotlib.ticker import NullFormatter
 from numpy.typing import ArrayLike
 
-from ndclab.rig._checks import flag, real_array
 from ndclab.rig.signals import signal_label
+from ndclab.validate import flag, real_array
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

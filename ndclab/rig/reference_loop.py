@@ -7,11 +7,11 @@ from typing import TYPE_CHECKING
 import control
 import numpy as np
 
-from ndclab.rig._checks import positive
 from ndclab.rig.controllers import Callback, Controller, compile_controller
 from ndclab.rig.ecp205 import plant_ss
 from ndclab.rig.hardware import Imperfections
 from ndclab.rig.trajectory import Trajectory
+from ndclab.validate import positive
 
 if TYPE_CHECKING:
     from ndclab.rig.apparatus import Rig

@@ -12,10 +12,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ndclab.rig import _ecp_export
-from ndclab.rig._checks import real_array
 from ndclab.rig._ecp_export import check_path, parse_numbers
 from ndclab.rig.signals import SIGNAL_ALIASES, SIGNAL_LABELS
 from ndclab.rig.trajectory import Trajectory
+from ndclab.validate import real_array
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -9,11 +9,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.rig._checks import flag as _flag
-from ndclab.rig._checks import nonneg as _nonneg
-from ndclab.rig._checks import positive as _positive
-from ndclab.rig._checks import real_array as _real_array
 from ndclab.rig.units import rad_to_counts
+from ndclab.validate import flag as _flag
+from ndclab.validate import nonnegative as _nonnegative
+from ndclab.validate import positive as _positive
+from ndclab.validate import real_array as _real_array
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -348,7 +348,7 @@ def ramp(
     """
     a = _amp(amplitude, counts)
     r = _amp(_positive(rate, "rate"), counts, "rate")
-    d = _nonneg(dwell_s, "dwell_s")
+    d = _nonnegative(dwell_s, "dwell_s")
     n = _reps(repetitions)
     cycle = 2.0 * abs(a) / r + 2.0 * d
     if cycle == 0.0:
@@ -430,7 +430,7 @@ def sweep(
     5.05
     """
     a = _amp(amplitude, counts)
-    f0 = _nonneg(f0_hz, "f0_hz")
+    f0 = _nonnegative(f0_hz, "f0_hz")
     f1 = _positive(f1_hz, "f1_hz")
     if _flag(log, "log") and f0 == 0.0:
         raise ValueError(f"f0_hz={f0_hz!r} must be positive for a log sweep")
@@ -467,7 +467,7 @@ def impulse(
     """
     a = _amp(amplitude, counts)
     w = _positive(width_s, "width_s")
-    d = _nonneg(dwell_s, "dwell_s")
+    d = _nonnegative(dwell_s, "dwell_s")
     return Trajectory("impulse", w + d, amplitude=a, width_s=w, dwell_s=d)
 
 
@@ -518,7 +518,7 @@ def cycloid(
     if a == 0.0:
         raise ValueError(f"{amplitude=} must be non-zero for a cycloid")
     T = _positive(move_s, "move_s")
-    d = _nonneg(dwell_s, "dwell_s")
+    d = _nonnegative(dwell_s, "dwell_s")
     n = _reps(repetitions)
     return Trajectory("cycloid", (2.0 * T + 2.0 * d) * n, amplitude=a, rate=abs(a) / T,
                       dwell_s=d, repetitions=n)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ndclab.rig._checks import real_array as _real_array
+from ndclab.validate import real_array as _real_array
 
 __all__ = ["COUNTS_PER_REV", "counts_to_rad", "rad_to_counts", "counts_to_deg", "deg_to_counts"]
 

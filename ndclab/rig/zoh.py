@@ -11,9 +11,10 @@ import functools
 import numpy as np
 import scipy.linalg
 
-from ndclab.rig._checks import flag, nonneg, resolve_ts
+from ndclab.rig._checks import resolve_ts
 from ndclab.rig.controllers import CompiledController
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
+from ndclab.validate import flag, nonnegative
 
 __all__ = ["zoh_plant", "loop_radius"]
 
@@ -52,7 +53,7 @@ def zoh_plant(
     """
     if not isinstance(params, PlantParams):
         raise TypeError(f"params={params!r} must be a PlantParams")
-    nonneg(amp_lag_s, "amp_lag_s")
+    nonnegative(amp_lag_s, "amp_lag_s")
     resolve_ts(None, Ts)
     if isinstance(clamp, str) or not hasattr(clamp, "__iter__"):
         raise TypeError(f"clamp={clamp!r} must be a sequence of disk numbers")

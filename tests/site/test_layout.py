@@ -86,7 +86,8 @@ def test_layout_checks_catch_faults(browser, tmp_path):
 
     Image.new("RGB", (500, 50), "white").save(tmp_path / "fig.png")
     (tmp_path / "bad.html").write_text(
-        '<html><body><main id="main-content" style="width: 360px; margin: 0 20px">'
+        '<html><head><meta name="viewport" content="width=device-width, initial-scale=1">'
+        '</head><body><main id="main-content" style="width: 360px; margin: 0 20px">'
         '<p><code>' + "x" * 120 + '</code></p>'
         '<pre style="overflow-x: auto">' + "y" * 120 + '</pre>'
         '<img src="fig.png" style="width: 100px"></main></body></html>')

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ndclab.course import _checks
+from ndclab import validate
 
 __all__ = ["Tolerance", "REGISTRY", "Entry", "answer", "choice", "entry", "judge", "rel",
            "absolute", "factor"]
@@ -72,24 +72,24 @@ def _shape(shape: object) -> tuple[int, ...] | None:
     if shape is not None and not isinstance(shape, tuple):
         raise TypeError(f"shape={shape!r} must be a tuple of ints or None")
     for n in shape or ():
-        _checks.integer(n, "shape item", 1)
+        validate.integer(n, "shape item", 1)
     return shape
 
 
 def rel(tol: float, shape: tuple[int, ...] | None = None) -> Tolerance:
     """Return a relative tolerance (a fraction; arrays: relative error of the vector norm)."""
-    return Tolerance("rel", _checks.real(tol, "tol", "positive"), shape=_shape(shape))
+    return Tolerance("rel", validate.real(tol, "tol", ">0"), shape=_shape(shape))
 
 
 def absolute(tol: float, shape: tuple[int, ...] | None = None) -> Tolerance:
     """Return an absolute tolerance, in the answer's own unit."""
-    return Tolerance("abs", _checks.real(tol, "tol", "positive"), shape=_shape(shape))
+    return Tolerance("abs", validate.real(tol, "tol", ">0"), shape=_shape(shape))
 
 
 def factor(low: float, high: float) -> Tolerance:
     """Return a tolerance by factors: pass within ``[ref / low, ref * high]``."""
-    return Tolerance("factor", _checks.real(low, "low", "positive"),
-                     _checks.real(high, "high", "positive"))
+    return Tolerance("factor", validate.real(low, "low", ">0"),
+                     validate.real(high, "high", ">0"))
 
 
 def choice(*words: str) -> Tolerance:
@@ -97,7 +97,7 @@ def choice(*words: str) -> Tolerance:
     if not words:
         raise ValueError("words must name at least one accepted word")
     for w in words:
-        _checks.text(w, "words item")
+        validate.text(w, "words item")
     return Tolerance("choice", words=tuple(w.lower() for w in words))
 
 
@@ -143,10 +143,10 @@ def answer(ex_id: str, *, hint: str = "", **tolerances: Tolerance) -> Callable:
     callable
         The decorator; it returns the function unchanged.
     """
-    _checks.text(ex_id, "ex_id")
+    validate.text(ex_id, "ex_id")
     if not re.fullmatch(r"\d+\.\d+", ex_id):
         raise ValueError(f"{ex_id=} must be 'N.n', e.g. '2.1'")
-    _checks.text(hint, "hint")
+    validate.text(hint, "hint")
     for name, tol in tolerances.items():
         if not isinstance(tol, Tolerance):
             raise TypeError(f"{name}={tol!r} must be a Tolerance (rel, absolute, factor, choice)")
@@ -177,7 +177,7 @@ def entry(ex_id: str) -> Entry:
     ValueError
         If no lab registers `ex_id`.
     """
-    _checks.text(ex_id, "ex_id")
+    validate.text(ex_id, "ex_id")
     if ex_id not in REGISTRY:
         lab = str(ex_id).split(".")[0]
         try:
@@ -250,7 +250,7 @@ def judge(name: str, value: Any, ref: Any, tol: Tolerance) -> tuple[bool, str]:
     >>> judge("kp", None, 0.1, rel(0.05))
     (False, 'is not assigned yet (None): assign your number')
     """
-    _checks.text(name, "name")
+    validate.text(name, "name")
     if not isinstance(tol, Tolerance):
         raise TypeError(f"tol={tol!r} must be a Tolerance")
     if tol.kind == "choice":
