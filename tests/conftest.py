@@ -16,6 +16,8 @@ import numpy as np
 import pytest
 
 matplotlib.use("Agg")
+# the bad-input tests' shared checks (tests/bad_input_table.py) keep pytest's assert messages
+pytest.register_assert_rewrite("bad_input_table")
 # the kernels that tests start show no progress bars (automated runs: NDCLAB_PROGRESS=0)
 os.environ.setdefault("NDCLAB_PROGRESS", "0")
 

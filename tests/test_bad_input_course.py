@@ -20,18 +20,32 @@ import atexit
 import contextlib
 import inspect
 import io
-import math
 import re
 import shutil
 import tempfile
 import warnings
-from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
 import nbformat
 import numpy as np
 import pytest
+from bad_input_table import (
+    FLAG,
+    INF,
+    NAN,
+    NONNEG,
+    POS,
+    REAL,
+    Case,
+    T,
+    V,
+    case_adder,
+    check_bad_input,
+    ints,
+    table_tests,
+    xfail_params,
+)
 
 matplotlib.use("Agg")
 
@@ -58,8 +72,6 @@ from ndclab.course import (  # noqa: E402
 )
 from ndclab.rig.apparatus import Rig  # noqa: E402
 from ndclab.rig.ecp205 import manual_plant  # noqa: E402
-
-NAN, INF = math.nan, math.inf
 
 
 class FAIL:  # noqa: N801 - a marker, used like an exception class in the table
@@ -134,13 +146,9 @@ CONNECTION = DIAGRAM.connections[0]
 _DIAGRAM_STATE = (dict(DIAGRAM.elements), list(DIAGRAM.connections))
 
 # ----------------------------------------------------------------- standard bad values
-T, V, F = TypeError, ValueError, FileNotFoundError
+F = FileNotFoundError  # T, V: bad_input_table
 #: Not a number at all: a string number, None, a list, a bool.
-NOT_REAL = [("1", T), (None, T), ([1.0], T), (True, T)]
-REAL = NOT_REAL + [(NAN, V), (INF, V), (-INF, V)]
-NONNEG = NOT_REAL + [(NAN, V), (INF, V), (-1.0, V)]
-POS = NONNEG + [(0.0, V)]
-FLAG = [("yes", T), (None, T), (2, T)]
+# NOT_REAL, REAL, NONNEG, POS, FLAG, ints(): bad_input_table
 UNIT = [("1", T), (1.5, T), (True, T), (-1, V)]  # None is valid: the manual's apparatus
 TEXT = [(None, T), (1, T), (b"x", T)]
 NOTEBOOK = [("abc", T), (None, T), ({"cells": []}, T)]
@@ -149,51 +157,23 @@ FOLDER = [(None, T), (1, T), (MISSING, F)]
 ANSWER = [(None, FAIL), ("1", FAIL), (NAN, FAIL), (INF, FAIL), ([1.0, 2.0], FAIL), (True, FAIL)]
 
 
-def ints(low: int | None, high: int | None, none_ok: bool = False) -> list:
-    """Bad values for an int in ``[low, high]``."""
-    bad = [("1", T), (1.5, T), (True, T)] + ([] if none_ok else [(None, T)])
-    bad += [] if low is None else [(low - 1, V)]
-    return bad + ([] if high is None else [(high + 1, V)])
-
-
 # ----------------------------------------------------------------- the table
-@dataclass(frozen=True)
-class Case:
-    func: object
-    valid: dict
-    param: str
-    bad: object
-    exc: type
-    match: str
-
-    @property
-    def name(self) -> str:
-        return f"{self.func.__module__.rsplit('.', 1)[-1]}.{self.func.__qualname__}"
-
-    @property
-    def id(self) -> str:
-        b = self.bad
-        if isinstance(b, np.ndarray):
-            label = "array" + "x".join(map(str, b.shape)) + (
-                "-nan" if np.isnan(b).any() else "-neg" if (b < 0).any() else "")
-        elif isinstance(b, str):
-            label = f"str:{b}"
-        elif isinstance(b, Path):
-            label = f"path:{b.name}"
-        else:
-            label = repr(b)
-            label = label if len(label) <= 24 else type(b).__name__
-        return f"{self.name}-{self.param}-{label}"
+def _label(b: object) -> str:
+    """A short readable name of a bad value for the test id."""
+    if isinstance(b, np.ndarray):
+        return "array" + "x".join(map(str, b.shape)) + (
+            "-nan" if np.isnan(b).any() else "-neg" if (b < 0).any() else "")
+    if isinstance(b, str):
+        return f"str:{b}"
+    if isinstance(b, Path):
+        return f"path:{b.name}"
+    label = repr(b)
+    return label if len(label) <= 24 else type(b).__name__
 
 
 CASES: list[Case] = []
 XFAIL: dict[str, str] = {}  # case id -> reason (filled below, after the table)
-
-
-def add(func, valid: dict, param: str, bads: list, match: str | None = None) -> None:
-    """Add one case per ``(bad_value, exception)`` in `bads`; `match` defaults to `param`."""
-    for bad, exc in bads:
-        CASES.append(Case(func, valid, param, bad, exc, match or rf"\b{re.escape(param)}\b"))
+add = case_adder(CASES, _label)
 
 
 # --- check: the lab's settings raise, the student's answers fail the check
@@ -607,29 +587,6 @@ EXEMPT = {
 }
 
 
-def _public_callables() -> set[str]:
-    """``module.name`` of every callable in an owned module's ``__all__`` defined there, and
-    ``module.Class.method`` of every public method that takes arguments besides self."""
-    names = set()
-    for mod in OWNED:
-        short = mod.__name__.rsplit(".", 1)[-1]
-        for attr in mod.__all__:
-            obj = getattr(mod, attr)
-            if not callable(obj) or getattr(obj, "__module__", None) != mod.__name__:
-                continue
-            if inspect.isclass(obj) and issubclass(obj, Exception):
-                continue
-            names.add(f"{short}.{attr}")
-            if inspect.isclass(obj):
-                for meth, fn in vars(obj).items():
-                    fn = fn.__func__ if isinstance(fn, classmethod | staticmethod) else fn
-                    if meth.startswith("_") or not inspect.isfunction(fn):
-                        continue
-                    if len(inspect.signature(fn).parameters) > 1:
-                        names.add(f"{short}.{attr}.{meth}")
-    return names
-
-
 # ----------------------------------------------------------------- the tests
 def _call(case: Case, **override):
     kw = {**case.valid, **override}
@@ -649,54 +606,27 @@ def _call(case: Case, **override):
     return out
 
 
-def _params():
-    for c in CASES:
-        marks = [pytest.mark.xfail(strict=True, reason=XFAIL[c.id])] if c.id in XFAIL else []
-        yield pytest.param(c, id=c.id, marks=marks)
-
-
-@pytest.mark.parametrize("case", list(_params()))
+@pytest.mark.parametrize("case", xfail_params(CASES, XFAIL))
 def test_bad_input_is_named(case: Case):
-    assert case.param in case.match, "the regex must name the parameter"
     if case.exc is FAIL:
+        assert case.param in case.match, "the regex must name the parameter"
         report = _call(case, **{case.param: case.bad})
         assert isinstance(report, check.CheckReport) and not report.passed
         assert re.search(case.match, str(report)), str(report)
         return
-    with pytest.raises(case.exc, match=case.match):
-        _call(case, **{case.param: case.bad})
+    check_bad_input(case, _call)
 
 
-def test_valid_calls_succeed():
-    seen = set()
-    for case in CASES:
-        key = (id(case.func), tuple(sorted((k, id(x)) for k, x in case.valid.items())))
-        if key in seen:
-            continue
-        seen.add(key)
-        try:
-            out = _call(case)
-        except Exception as err:  # pragma: no cover - the message is the point
-            pytest.fail(f"{case.name}(**valid) raised {type(err).__name__}: {err}")
-        if isinstance(out, check.CheckReport):
-            assert out.passed, f"{case.name}(**valid) does not pass:\n{out}"
+def _passes(case: Case, out: object) -> None:
+    if isinstance(out, check.CheckReport):
+        assert out.passed, f"{case.name}(**valid) does not pass:\n{out}"
 
 
-def test_case_ids_are_unique():
-    ids = [c.id for c in CASES]
-    assert len(ids) == len(set(ids)), sorted({i for i in ids if ids.count(i) > 1})
-    assert set(XFAIL) <= set(ids)
-
-
-def test_every_public_callable_is_covered():
-    tabled = {c.name for c in CASES}
-    public = _public_callables()
-    missing = public - tabled - set(EXEMPT)
-    assert not missing, f"public callables in neither the table nor EXEMPT: {sorted(missing)}"
-    stale = (set(EXEMPT) | tabled) - public
-    assert not stale, f"table/EXEMPT names that are not public callables: {sorted(stale)}"
-    assert not tabled & set(EXEMPT), "a callable is both tabled and exempt"
-    assert all(reason.strip() for reason in EXEMPT.values())
+# test_bad_input_is_named is the one above (it knows FAIL); the table's other three tests:
+(_, test_valid_calls_succeed, test_case_ids_are_unique,
+ test_every_public_callable_is_covered) = table_tests(
+    CASES, XFAIL, EXEMPT, OWNED, call=_call, check=_passes, defined_here=True,
+    skip_exceptions=True)
 
 
 @pytest.mark.parametrize(("argv", "status", "match"), CLI_CASES,

@@ -14,15 +14,23 @@ The modules added today by other work (digital, lqg, modes, phase, robustness, a
 
 from __future__ import annotations
 
-import inspect
-import math
-import re
-import warnings
-from dataclasses import dataclass
-
 import control
 import numpy as np
-import pytest
+from bad_input_table import (
+    FLAG,
+    INF,
+    NAN,
+    NONNEG,
+    NOT_REAL,
+    POS,
+    REAL,
+    Case,
+    T,
+    V,
+    case_adder,
+    ints,
+    table_tests,
+)
 from scipy.signal import chirp
 
 from ndclab.linear import (
@@ -41,8 +49,6 @@ from ndclab.rig.apparatus import Rig
 from ndclab.rig.controllers import PID, StateFeedback
 from ndclab.rig.ecp205 import manual_plant
 from ndclab.rig.trajectory import step
-
-NAN, INF = math.nan, math.inf
 
 # ----------------------------------------------------------------- cheap valid arguments
 P1, P2, P3 = manual_plant(1), manual_plant(2), manual_plant(3)
@@ -99,24 +105,12 @@ PARTS = dict(J_d1=0.0024, c_d1=0.007, k_d1=2.8, J_d2=0.0019, c_d2=0.001, k_d2=2.
              c_star=0.65)
 
 # ----------------------------------------------------------------- standard bad values
-T, V = TypeError, ValueError
 #: Not a number at all: a string number, None, a list, a bool.
-NOT_REAL = [("1", T), (None, T), ([1.0], T), (True, T)]
-REAL = NOT_REAL + [(NAN, V), (INF, V), (-INF, V)]  # finite, any sign
-NONNEG = NOT_REAL + [(NAN, V), (INF, V), (-1.0, V)]
-POS = NONNEG + [(0.0, V)]
+# NOT_REAL, REAL, NONNEG, POS, FLAG, ints(): bad_input_table
 FREQS = [("abc", T), (None, T), ([], V), ([NAN], V), ([INF], V), ([-1.0], V), ([[1.0, 2.0]], V)]
 FINITE_ARRAY = [("abc", T), (None, T), ([], V), ([NAN], V), ([INF], V)]
-FLAG = [("yes", T), (None, T), (2, T)]
 RECORD_T = [("abc", T), (None, T), ([], V), (np.full(1000, NAN), V),
             (np.zeros((2, 500)), V), (np.arange(1000.0)[::-1], V)]
-
-
-def ints(low: int | None, high: int | None, none_ok: bool = False) -> list:
-    """Bad values for an int in ``[low, high]``."""
-    bad = [("1", T), (1.5, T), (True, T)] + ([] if none_ok else [(None, T)])
-    bad += [] if low is None else [(low - 1, V)]
-    return bad + ([] if high is None else [(high + 1, V)])
 
 
 def record_y(n: int, ndim: int = 1) -> list:
@@ -127,24 +121,6 @@ def record_y(n: int, ndim: int = 1) -> list:
 
 
 # ----------------------------------------------------------------- the table
-@dataclass(frozen=True)
-class Case:
-    func: object
-    valid: dict
-    param: str
-    bad: object
-    exc: type
-    match: str
-
-    @property
-    def name(self) -> str:
-        return f"{self.func.__module__.rsplit('.', 1)[-1]}.{self.func.__qualname__}"
-
-    @property
-    def id(self) -> str:
-        return f"{self.name}-{self.param}-{_label(self.bad)}"
-
-
 def _label(b: object) -> str:
     """A short readable name of a bad value for the test id."""
     if isinstance(b, np.ndarray):
@@ -168,12 +144,7 @@ def _label(b: object) -> str:
 
 CASES: list[Case] = []
 XFAIL: dict[str, str] = {}  # case id -> reason
-
-
-def add(func, valid: dict, param: str, bads: list, match: str | None = None) -> None:
-    """Add one case per ``(bad_value, exception)`` in `bads`; `match` defaults to `param`."""
-    for bad, exc in bads:
-        CASES.append(Case(func, valid, param, bad, exc, match or rf"\b{re.escape(param)}\b"))
+add = case_adder(CASES, _label)
 
 
 def add_params(func, valid: dict, law: str | None = None) -> None:
@@ -490,71 +461,6 @@ EXEMPT = {
 }
 
 
-def _public_callables() -> set[str]:
-    """``module.name`` of every callable in an owned module's ``__all__``, and
-    ``module.Class.method`` of every public method that takes arguments besides self."""
-    names = set()
-    for mod in OWNED:
-        short = mod.__name__.rsplit(".", 1)[-1]
-        for attr in mod.__all__:
-            obj = getattr(mod, attr)
-            if not callable(obj):
-                continue
-            names.add(f"{short}.{attr}")
-            if inspect.isclass(obj):
-                for meth, fn in vars(obj).items():
-                    fn = fn.__func__ if isinstance(fn, classmethod | staticmethod) else fn
-                    if meth.startswith("_") or not inspect.isfunction(fn):
-                        continue
-                    if len(inspect.signature(fn).parameters) > 1:
-                        names.add(f"{short}.{attr}.{meth}")
-    return names
-
-
 # ----------------------------------------------------------------- the tests
-def _call(case: Case, **override):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # UnstableDesignWarning etc. are not the point here
-        return case.func(**{**case.valid, **override})
-
-
-def _params() -> list:
-    return [pytest.param(c, id=c.id, marks=[pytest.mark.xfail(strict=True, reason=XFAIL[c.id])]
-                         if c.id in XFAIL else []) for c in CASES]
-
-
-@pytest.mark.parametrize("case", _params())
-def test_bad_input_is_named(case: Case):
-    assert case.param in case.match, "the regex must name the parameter"
-    with pytest.raises(case.exc, match=case.match):
-        _call(case, **{case.param: case.bad})
-
-
-def test_valid_calls_succeed():
-    seen = set()
-    for case in CASES:
-        key = (id(case.func), tuple(sorted((k, id(x)) for k, x in case.valid.items())))
-        if key in seen:
-            continue
-        seen.add(key)
-        try:
-            _call(case)
-        except Exception as err:  # pragma: no cover - the message is the point
-            pytest.fail(f"{case.name}(**valid) raised {type(err).__name__}: {err}")
-
-
-def test_case_ids_are_unique():
-    ids = [c.id for c in CASES]
-    assert len(ids) == len(set(ids)), sorted({i for i in ids if ids.count(i) > 1})
-    assert set(XFAIL) <= set(ids)
-
-
-def test_every_public_callable_is_covered():
-    tabled = {c.name for c in CASES}
-    public = _public_callables()
-    missing = public - tabled - set(EXEMPT)
-    assert not missing, f"public callables in neither the table nor EXEMPT: {sorted(missing)}"
-    stale = (set(EXEMPT) | tabled) - public
-    assert not stale, f"table/EXEMPT names that are not public callables: {sorted(stale)}"
-    assert not tabled & set(EXEMPT), "a callable is both tabled and exempt"
-    assert all(reason.strip() for reason in EXEMPT.values())
+(test_bad_input_is_named, test_valid_calls_succeed, test_case_ids_are_unique,
+ test_every_public_callable_is_covered) = table_tests(CASES, XFAIL, EXEMPT, OWNED)

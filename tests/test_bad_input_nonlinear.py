@@ -21,6 +21,7 @@ import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from bad_input_table import check_covered, public_callables
 
 import ndclab.nonlinear as nl
 from ndclab.nonlinear import (
@@ -584,32 +585,12 @@ def test_valid_calls_succeed(name: str):
     _valid_calls()[name].call()
 
 
-def _public_callables() -> set[str]:
-    names = set()
-    for info in pkgutil.iter_modules(nl.__path__):
-        if info.name.startswith("_") or info.name in NOT_OWNED:
-            continue
-        mod = importlib.import_module(f"ndclab.nonlinear.{info.name}")
-        for name in mod.__all__:
-            obj = getattr(mod, name)
-            if not callable(obj) or getattr(obj, "__module__", None) != mod.__name__:
-                continue
-            names.add(f"{info.name}.{name}")
-            if inspect.isclass(obj):
-                names |= {f"{info.name}.{name}.{m}" for m, f in vars(obj).items()
-                          if not m.startswith("_") and inspect.isfunction(f)}
-    return names
-
-
 def test_every_public_callable_is_covered():
-    public = _public_callables()
-    tabled = {c.key() for c in TABLE}
-    missing = sorted(public - tabled - set(EXEMPT))
-    assert not missing, f"public callables with neither a bad-input case nor an exemption: " \
-        f"{missing}"
-    stale = sorted((tabled | set(EXEMPT)) - public)
-    assert not stale, f"table or EXEMPT names that are not public callables: {stale}"
-    assert not tabled & set(EXEMPT), sorted(tabled & set(EXEMPT))
+    mods = [(info.name, importlib.import_module(f"ndclab.nonlinear.{info.name}"))
+            for info in pkgutil.iter_modules(nl.__path__)
+            if not info.name.startswith("_") and info.name not in NOT_OWNED]
+    public = public_callables(mods, defined_here=True, methods="functions")
+    check_covered(public, {c.key() for c in TABLE}, EXEMPT)
 
 
 def test_every_case_names_its_parameter():

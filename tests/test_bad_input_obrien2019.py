@@ -12,15 +12,24 @@ in `EXEMPT` with a reason.
 
 from __future__ import annotations
 
-import inspect
-import math
-import re
-import warnings
-from dataclasses import dataclass, fields
+from dataclasses import fields
 
 import control
 import numpy as np
-import pytest
+from bad_input_table import (
+    FLAG,
+    INF,
+    NAN,
+    NONNEG,
+    NOT_REAL,
+    POS,
+    Case,
+    T,
+    V,
+    case_adder,
+    ints,
+    table_tests,
+)
 
 from ndclab.linear.frf import FrfEstimate
 from ndclab.obrien2019 import identification, paper, voicecoil
@@ -48,8 +57,6 @@ from ndclab.obrien2019.voicecoil import (
     surrogate_plant,
 )
 
-NAN, INF = math.nan, math.inf
-
 # ----------------------------------------------------------------- cheap valid arguments
 MECH = Mechanism()
 P = surrogate_plant()
@@ -63,12 +70,7 @@ EST_2D = FrfEstimate(EST.freq_hz, np.ones((2, EST.freq_hz.size), complex),
 DOMAINS = InputDomains(0.05, 0.2)
 
 # ----------------------------------------------------------------- standard bad values
-T, V = TypeError, ValueError
-#: Not a number at all: a string number, None, a list, a bool.
-NOT_REAL = [("1", T), (None, T), ([1.0], T), (True, T)]
-NONNEG = NOT_REAL + [(NAN, V), (INF, V), (-1.0, V)]
-POS = NONNEG + [(0.0, V)]
-FLAG = [("yes", T), (None, T), (2, T)]
+# NOT_REAL, NONNEG, POS, FLAG, ints(): bad_input_table
 RNG = [("1", T), (None, T), (1.5, T), (True, T), ([0], T), (-1, V)]
 MECHS = [("abc", T), (None, T), (P, T)]
 PLANTS = [("abc", T), (None, T), (1.0, T), (MIMO, V), (P_DISCRETE, V), (TF_NAN, V)]
@@ -78,54 +80,26 @@ BAND = [("abc", T), (None, T), (5.0, T), ((5.0,), V), ((5.0, 50.0, 60.0), V), ((
 SAMPLES = [("abc", T), (None, T), ([NAN], V), ([INF], V), ([[1.0], [1.0, 2.0]], V)]
 
 
-def ints(low: int | None, high: int | None, none_ok: bool = False) -> list:
-    """Bad values for an int in ``[low, high]``."""
-    bad = [("1", T), (1.5, T), (True, T)] + ([] if none_ok else [(None, T)])
-    bad += [] if low is None else [(low - 1, V)]
-    return bad + ([] if high is None else [(high + 1, V)])
-
-
 # ----------------------------------------------------------------- the table
-@dataclass(frozen=True)
-class Case:
-    func: object
-    valid: dict
-    param: str
-    bad: object
-    exc: type
-    match: str
-
-    @property
-    def name(self) -> str:
-        return f"{self.func.__module__.rsplit('.', 1)[-1]}.{self.func.__qualname__}"
-
-    @property
-    def id(self) -> str:
-        b = self.bad
-        if isinstance(b, np.ndarray):
-            label = "array" + "x".join(map(str, b.shape))
-        elif isinstance(b, str):
-            label = f"str:{b}"
-        elif isinstance(b, control.LTI):
-            label = type(b).__name__ + ("-nan" if b is TF_NAN else "-discrete" if b.dt else
-                                        f"-{b.ninputs}x{b.noutputs}")
-        elif isinstance(b, Mechanism | FrfEstimate):
-            label = type(b).__name__ + ("-2d" if b is EST_2D else "-coarse" if b is EST_COARSE
-                                        else "")
-        else:
-            label = repr(b)
-            label = label if len(label) <= 24 else type(b).__name__
-        return f"{self.name}-{self.param}-{label}"
+def _label(b: object) -> str:
+    """A short readable name of a bad value for the test id."""
+    if isinstance(b, np.ndarray):
+        return "array" + "x".join(map(str, b.shape))
+    if isinstance(b, str):
+        return f"str:{b}"
+    if isinstance(b, control.LTI):
+        return type(b).__name__ + ("-nan" if b is TF_NAN else "-discrete" if b.dt else
+                                   f"-{b.ninputs}x{b.noutputs}")
+    if isinstance(b, Mechanism | FrfEstimate):
+        return type(b).__name__ + ("-2d" if b is EST_2D else "-coarse" if b is EST_COARSE
+                                   else "")
+    label = repr(b)
+    return label if len(label) <= 24 else type(b).__name__
 
 
 CASES: list[Case] = []
 XFAIL: dict[str, str] = {}  # case id -> reason
-
-
-def add(func, valid: dict, param: str, bads: list, match: str | None = None) -> None:
-    """Add one case per ``(bad_value, exception)`` in `bads`; `match` defaults to `param`."""
-    for bad, exc in bads:
-        CASES.append(Case(func, valid, param, bad, exc, match or rf"\b{re.escape(param)}\b"))
+add = case_adder(CASES, _label)
 
 
 # --- voicecoil
@@ -228,72 +202,6 @@ EXEMPT = {
 }
 
 
-def _public_callables() -> set[str]:
-    """``module.name`` of every callable in an owned module's ``__all__``, and
-    ``module.Class.method`` of every public method that takes arguments besides self."""
-    names = set()
-    for mod in OWNED:
-        short = mod.__name__.rsplit(".", 1)[-1]
-        for attr in mod.__all__:
-            obj = getattr(mod, attr)
-            if not callable(obj):
-                continue
-            names.add(f"{short}.{attr}")
-            if inspect.isclass(obj):
-                for meth, fn in vars(obj).items():
-                    fn = fn.__func__ if isinstance(fn, classmethod | staticmethod) else fn
-                    if meth.startswith("_") or not inspect.isfunction(fn):
-                        continue
-                    if len(inspect.signature(fn).parameters) > 1:
-                        names.add(f"{short}.{attr}.{meth}")
-    return names
-
-
 # ----------------------------------------------------------------- the tests
-def _call(case: Case, **override):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # design warnings are not the point here
-        return case.func(**{**case.valid, **override})
-
-
-def _params():
-    for c in CASES:
-        marks = [pytest.mark.xfail(strict=True, reason=XFAIL[c.id])] if c.id in XFAIL else []
-        yield pytest.param(c, id=c.id, marks=marks)
-
-
-@pytest.mark.parametrize("case", list(_params()))
-def test_bad_input_is_named(case: Case):
-    assert case.param in case.match, "the regex must name the parameter"
-    with pytest.raises(case.exc, match=case.match):
-        _call(case, **{case.param: case.bad})
-
-
-def test_valid_calls_succeed():
-    seen = set()
-    for case in CASES:
-        key = (id(case.func), tuple(sorted((k, id(x)) for k, x in case.valid.items())))
-        if key in seen:
-            continue
-        seen.add(key)
-        try:
-            _call(case)
-        except Exception as err:  # pragma: no cover - the message is the point
-            pytest.fail(f"{case.name}(**valid) raised {type(err).__name__}: {err}")
-
-
-def test_case_ids_are_unique():
-    ids = [c.id for c in CASES]
-    assert len(ids) == len(set(ids)), sorted({i for i in ids if ids.count(i) > 1})
-    assert set(XFAIL) <= set(ids)
-
-
-def test_every_public_callable_is_covered():
-    tabled = {c.name for c in CASES}
-    public = _public_callables()
-    missing = public - tabled - set(EXEMPT)
-    assert not missing, f"public callables in neither the table nor EXEMPT: {sorted(missing)}"
-    stale = (set(EXEMPT) | tabled) - public
-    assert not stale, f"table/EXEMPT names that are not public callables: {sorted(stale)}"
-    assert not tabled & set(EXEMPT), "a callable is both tabled and exempt"
-    assert all(reason.strip() for reason in EXEMPT.values())
+(test_bad_input_is_named, test_valid_calls_succeed, test_case_ids_are_unique,
+ test_every_public_callable_is_covered) = table_tests(CASES, XFAIL, EXEMPT, OWNED)

@@ -41,6 +41,7 @@ from typing import Any
 import control
 import numpy as np
 import pytest
+from bad_input_table import check_covered, public_callables
 from matplotlib.figure import Figure
 
 import ndclab.rig as rig
@@ -578,34 +579,11 @@ def test_every_regex_names_its_parameter():
         assert c.param in inspect.signature(c.func).parameters, c.id
 
 
-def _public_callables() -> set[str]:
-    out = set()
-    for name in rig._SUBMODULES:
-        if name in EXEMPT_MODULES:
-            continue
-        mod = importlib.import_module(f"ndclab.rig.{name}")
-        for attr in mod.__all__:
-            obj = getattr(mod, attr)
-            if not callable(obj) or getattr(obj, "__module__", None) != mod.__name__:
-                continue
-            out.add(f"{name}.{attr}")
-            if isinstance(obj, type):
-                for meth, val in vars(obj).items():
-                    if meth.startswith("_"):
-                        continue
-                    if isinstance(val, staticmethod | classmethod) or inspect.isfunction(val):
-                        out.add(f"{name}.{attr}.{meth}")
-    return out
-
-
 def test_every_public_callable_is_covered():
-    public = _public_callables()
-    tabled = {c.key for c in TABLE}
-    missing = sorted(public - tabled - set(EXEMPT))
-    assert not missing, f"public callables with neither a case nor an EXEMPT reason: {missing}"
-    stale = sorted((tabled | set(EXEMPT)) - public)
-    assert not stale, f"table or EXEMPT names that are not public callables: {stale}"
-    assert not tabled & set(EXEMPT), "a callable is both in the table and EXEMPT"
+    mods = [(name, importlib.import_module(f"ndclab.rig.{name}"))
+            for name in rig._SUBMODULES if name not in EXEMPT_MODULES]
+    public = public_callables(mods, defined_here=True, methods="all")
+    check_covered(public, {c.key for c in TABLE}, EXEMPT)
 
 
 def test_a_callback_returning_nan_ends_in_a_safety_abort():
