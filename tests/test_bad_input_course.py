@@ -416,7 +416,7 @@ add(calibration.write_csv, dict(rows=CAL_ROWS, path=TMP / "cal.csv"), "path", [(
 add(calibration.calibration_markdown, dict(rows=CAL_ROWS), "rows",
     [("abc", T), (None, T), ([1], T)])
 
-# --- diagrams and ndcfigures (added today by other work: tested here, not edited)
+# --- diagrams and ndcfigures
 v = dict(name="P", label="P", at=(2.0, 0.0), width=1.2, height=0.7)
 add(DIAGRAM.block, v, "name", [(None, T), (1, T), ("C", V), ("", V)])
 add(DIAGRAM.block, v, "label", [(None, T)])
@@ -443,65 +443,11 @@ add(DIAGRAM.connect, v, "via", [("ab", T), (((NAN, 0.0),), V), ((1.0,), T)])
 add(DIAGRAM.path, dict(connection=CONNECTION), "connection", [("abc", T), (None, T)])
 add(DIAGRAM.draw, dict(title=""), "title", [(None, T), (1, T)])
 add(ndcfigures.ndc_block_diagram, dict(paths=[("N11", "B11")], title="", row_gap=1.2), "paths",
-    [("abc", V), (None, V), ([], V), ([("N11",)], V), ([(1, 2)], V)])
+    [("abc", T), (None, T), ([], V), ([("N11",)], V), ([(1, 2)], T)])
 add(ndcfigures.ndc_block_diagram, dict(paths=[("N11", "B11")], title="", row_gap=1.2),
     "row_gap", POS)
 add(ndcfigures.ndc_block_diagram, dict(paths=[("N11", "B11")], title="", row_gap=1.2), "title",
     [(None, T)])
-
-#: diagrams.py and ndcfigures.py were added today by other work and are not edited here: the
-#: cases they fail are reported (wrong class, or a message without the parameter, or no
-#: error for NaN/inf/bool/str), not fixed.
-_OTHERS = "diagrams.py/ndcfigures.py (other work, not edited here): check missing, reported"
-XFAIL.update(dict.fromkeys([
-    "diagrams.Diagram.block-name-str:",
-    "diagrams.Diagram.block-label-None",
-    "diagrams.Diagram.block-at-(1.0,)",
-    "diagrams.Diagram.block-at-(nan, 0.0)",
-    "diagrams.Diagram.block-at-(inf, 0.0)",
-    "diagrams.Diagram.block-width-str:1",
-    "diagrams.Diagram.block-width-None",
-    "diagrams.Diagram.block-width-[1.0]",
-    "diagrams.Diagram.block-width-True",
-    "diagrams.Diagram.block-width-inf",
-    "diagrams.Diagram.block-height-str:1",
-    "diagrams.Diagram.block-height-None",
-    "diagrams.Diagram.block-height-[1.0]",
-    "diagrams.Diagram.block-height-True",
-    "diagrams.Diagram.block-height-inf",
-    "diagrams.Diagram.sum-at-(nan, 0.0)",
-    "diagrams.Diagram.sum-radius-str:1",
-    "diagrams.Diagram.sum-radius-None",
-    "diagrams.Diagram.sum-radius-[1.0]",
-    "diagrams.Diagram.sum-radius-True",
-    "diagrams.Diagram.sum-radius-inf",
-    "diagrams.Diagram.branch-at-(nan, 0.0)",
-    "diagrams.Diagram.point-at-(nan, 0.0)",
-    "diagrams.Diagram.point-label-None",
-    "diagrams.Diagram.connect-depth-str:1",
-    "diagrams.Diagram.connect-depth-None",
-    "diagrams.Diagram.connect-depth-[1.0]",
-    "diagrams.Diagram.connect-depth-True",
-    "diagrams.Diagram.connect-depth-inf",
-    "diagrams.Diagram.connect-label_at-str:1",
-    "diagrams.Diagram.connect-label_at-None",
-    "diagrams.Diagram.connect-label_at-[1.0]",
-    "diagrams.Diagram.connect-label_at-True",
-    "diagrams.Diagram.connect-arrow-str:yes",
-    "diagrams.Diagram.connect-arrow-2",
-    "diagrams.Diagram.connect-via-((nan, 0.0),)",
-    "diagrams.Diagram.path-connection-str:abc",
-    "diagrams.Diagram.path-connection-None",
-    "diagrams.Diagram.draw-title-None",
-    "diagrams.Diagram.draw-title-1",
-    "ndcfigures.ndc_block_diagram-paths-None",
-    "ndcfigures.ndc_block_diagram-row_gap-str:1",
-    "ndcfigures.ndc_block_diagram-row_gap-None",
-    "ndcfigures.ndc_block_diagram-row_gap-[1.0]",
-    "ndcfigures.ndc_block_diagram-row_gap-True",
-    "ndcfigures.ndc_block_diagram-row_gap-inf",
-    "ndcfigures.ndc_block_diagram-title-None",
-], _OTHERS))
 
 # ----------------------------------------------------------------- the command line
 #: argv -> the exit status and a regex of what ``python -m ndclab`` prints on stderr.

@@ -114,13 +114,6 @@ def cases(func: Callable, valid: dict[str, Any], param: str,
     return out
 
 
-#: pack_params is unchecked: numba's cache of the NDC loop keys on _ndc_kernel.py only, so an
-#: edit of mechanism_kernel.py must also re-key it (MECHANISM_KERNEL_SHA256, a recompilation)
-KERNEL_XFAIL = (pytest.mark.xfail(strict=True, reason=(
-    "pack_params has no argument checks; adding them edits mechanism_kernel.py, which forces "
-    "a new MECHANISM_KERNEL_SHA256 in _ndc_kernel.py and a recompilation of the cached loop")),)
-
-
 V, T = ValueError, TypeError
 # the bad values most scalar parameters share
 REAL = [("1", T), (None, T), ([1.0, 2.0], T, "list"), (NAN, V), (INF, V)]
@@ -386,14 +379,14 @@ TABLE: list[Case] = [
     # ---------------------------------------------------------------- mechanism_kernel
     *cases(mechanism_kernel.pack_params, PACK, "head",
            ("a", T), (None, T), (HEAD[:5], V, "length5"),
-           (np.where(np.arange(13) == 2, NAN, HEAD), V, "nan"), marks=KERNEL_XFAIL),
+           (np.where(np.arange(13) == 2, NAN, HEAD), V, "nan")),
     *cases(mechanism_kernel.pack_params, PACK, "Ad",
-           (None, T), (np.eye(2), V, "2x2"), ([[NAN]], V, "nan"), marks=KERNEL_XFAIL),
+           (None, T), (np.eye(2), V, "2x2"), ([[NAN]], V, "nan")),
     *cases(mechanism_kernel.pack_params, PACK, "Bd",
-           (None, T), (np.ones(2), V, "length2"), marks=KERNEL_XFAIL),
+           (None, T), (np.ones(2), V, "length2")),
     *cases(mechanism_kernel.pack_params, PACK, "Cd",
-           ("a", T), ([INF], V, "inf"), marks=KERNEL_XFAIL),
-    *cases(mechanism_kernel.pack_params, PACK, "Dd", *REAL, marks=KERNEL_XFAIL),
+           ("a", T), ([INF], V, "inf")),
+    *cases(mechanism_kernel.pack_params, PACK, "Dd", *REAL),
     # ---------------------------------------------------------------- ndcdesign
     *cases(ndcdesign.design_u3ndc, dict(P=P1, C=10.0, CAS=1.0), "P", *LTI_SISO, (NAN, V)),
     *cases(ndcdesign.design_u3ndc, dict(P=P1, C=10.0, CAS=1.0), "C", ("1", T), (INF, V)),

@@ -18,9 +18,6 @@ Conventions of the table:
   like numpy; only the type of their input is checked.
 * `SAYS` lists the few parameters whose message names them by the signal they hold
   (``signal='speed' is unknown`` for a bad element of `signals`).
-* `PINNED` lists bad types that raise ValueError, not TypeError, because older tests pin that
-  (``Rig(Ts=True)``, ``read_ecp_export(Ts='1')``...): the table expects ValueError and checks
-  their messages; a strict xfail records that they should be TypeErrors.
 
 Every public callable of the room is in the table or in `EXEMPT`, with a reason
 (`test_every_public_callable_is_covered`); every valid call succeeds
@@ -101,16 +98,6 @@ ARRAY = [("abc", TypeError), (None, TypeError), (object(), TypeError)]
 def no_none(bads):
     """The bad values of `bads` except None (for parameters where None means a default)."""
     return [(v, e) for v, e in bads if v is not None]
-
-
-def as_value_error(bads):
-    """`bads` with every expected TypeError a ValueError (where an older test pins that)."""
-    return [(v, ValueError) for v, _ in bads]
-
-
-def not_bool(bads):
-    """The bad values of `bads` except True (pinned elsewhere)."""
-    return [(v, e) for v, e in bads if v is not True]
 
 
 @dataclass(frozen=True)
@@ -371,8 +358,7 @@ TABLE: list[Case] = [
     *cases(Rig, {}, "weights", [(5, TypeError), ([(1, 2)], ValueError), ([(3, 1, 0.05)],
                                 ValueError), ([(1, 2, "x")], TypeError), ([(1, 2, -0.1)],
                                 ValueError), ([(True, 2, 0.05)], TypeError)]),
-    # Ts=True raises ValueError("Ts=True must be positive"), pinned by tests/test_rig.py
-    *cases(Rig, {}, "Ts", [*not_bool(POSITIVE), (True, ValueError)]),
+    *cases(Rig, {}, "Ts", POSITIVE),
     *cases(Rig, {}, "servo_multiple", COUNT),
     *cases(Rig, {}, "imperfections", [(None, TypeError), ("ideal", TypeError)]),
     *cases(Rig, {}, "limits", [(None, TypeError), ({}, TypeError)]),
@@ -452,14 +438,12 @@ TABLE: list[Case] = [
     *cases(RUN.to_csv, dict(path=TMP / "out.csv"), "path", [(None, TypeError), (5, TypeError)]),
     *cases(Run.from_csv, dict(path=CSV), "path", [(None, TypeError), (5, TypeError)]),
     *cases(read_ecp_export, dict(path=ECP_FILE), "path", [(None, TypeError), (5, TypeError)]),
-    # a bad type of Ts, servo_Ts, sample_every or a require entry raises ValueError, pinned by
-    # tests/test_ecp_export.py::test_bad_arguments_are_named
-    *cases(read_ecp_export, dict(path=ECP_FILE), "Ts", as_value_error(no_none(POSITIVE))),
-    *cases(read_ecp_export, dict(path=ECP_FILE), "servo_Ts", as_value_error(no_none(POSITIVE))),
-    *cases(read_ecp_export, dict(path=ECP_FILE), "sample_every", as_value_error(no_none(COUNT))),
+    *cases(read_ecp_export, dict(path=ECP_FILE), "Ts", no_none(POSITIVE)),
+    *cases(read_ecp_export, dict(path=ECP_FILE), "servo_Ts", no_none(POSITIVE)),
+    *cases(read_ecp_export, dict(path=ECP_FILE), "sample_every", no_none(COUNT)),
     *cases(read_ecp_export, dict(path=ECP_FILE, sample_every=5), "Ts", [(0.001, ValueError)]),
     *cases(read_ecp_export, dict(path=ECP_FILE), "require",
-           [("speed", ValueError), (5, TypeError), ([None], ValueError)]),
+           [("speed", ValueError), (5, TypeError), ([None], TypeError)]),
     # plots
     *cases(plots.plot_time, _rs, "run", [("run", TypeError), (None, TypeError)]),
     *cases(plots.plot_time, _rs, "signals", [([], ValueError), (["speed"], ValueError),
@@ -534,27 +518,6 @@ def _check(case: Case) -> None:
 
 @pytest.mark.parametrize("case", _case_params())
 def test_bad_input_is_refused_with_a_helpful_message(case: Case):
-    _check(case)
-
-
-#: bad types that raise ValueError, not TypeError, because an older test pins ValueError (the
-#: table expects ValueError for them, and checks their messages)
-PINNED = [
-    Case(Rig, {}, "Ts", True, TypeError),  # tests/test_rig.py::test_bad_switches_and_...
-    # tests/test_ecp_export.py::test_bad_arguments_are_named
-    *[Case(read_ecp_export, dict(path=ECP_FILE), p, v, TypeError)
-      for p in ("Ts", "servo_Ts") for v in ("1", [1.0], True)],
-    *[Case(read_ecp_export, dict(path=ECP_FILE), "sample_every", v, TypeError)
-      for v in (1.5, True, "2")],
-    Case(read_ecp_export, dict(path=ECP_FILE), "require", [None], TypeError),
-]
-
-
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="ValueError for a bad type is pinned by tests/test_rig.py and "
-                          "tests/test_ecp_export.py; TypeError needs those tests changed")
-@pytest.mark.parametrize("case", [pytest.param(c, id=c.id) for c in PINNED])
-def test_pinned_bad_types_should_raise_type_error(case: Case):
     _check(case)
 
 

@@ -116,9 +116,9 @@ def test_bad_input_names_the_culprit():
         d.block("Z", "$Z$", at=(0, 0), width=0)
     with pytest.raises(ValueError, match="radius=-1"):
         d.sum("s2", at=(0, 0), radius=-1)
-    with pytest.raises(TypeError, match="'Z'"):
+    with pytest.raises(ValueError, match=r"at=\(0,\) must be a pair"):
         d.block("Z", "$Z$", at=(0,))
-    with pytest.raises(TypeError, match="name=''"):
+    with pytest.raises(ValueError, match="name=''"):
         d.branch("", at=(0, 0))
     with pytest.raises(ValueError, match="no elements"):
         Diagram().draw()

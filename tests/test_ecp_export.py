@@ -312,23 +312,24 @@ def test_large_file_is_streamed(tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("kw", "match"),
+    ("kw", "exc", "match"),
     [
-        ({"Ts": "0.001"}, r"Ts='0.001' must be positive"),
-        ({"Ts": True}, r"Ts=True must be positive"),
-        ({"Ts": math.nan}, r"Ts=nan must be positive"),
-        ({"servo_Ts": -1.0}, r"servo_Ts=-1.0 must be positive"),
-        ({"sample_every": 0}, r"sample_every=0 must be a whole number >= 1"),
-        ({"sample_every": 2.0}, r"sample_every=2.0 must be a whole number"),
-        ({"sample_every": True}, r"sample_every=True must be a whole number"),
-        ({"require": ["enc1", "enc4"]}, r"require=\['enc1', 'enc4'\]: 'enc4' is not a signal"),
-        ({"require": [1]}, r"require=\[1\]: 1 is not a signal"),
+        ({"Ts": "0.001"}, TypeError, r"Ts='0.001' must be positive"),
+        ({"Ts": True}, TypeError, r"Ts=True must be positive"),
+        ({"Ts": math.nan}, ValueError, r"Ts=nan must be positive"),
+        ({"servo_Ts": -1.0}, ValueError, r"servo_Ts=-1.0 must be positive"),
+        ({"sample_every": 0}, ValueError, r"sample_every=0 must be a whole number >= 1"),
+        ({"sample_every": 2.0}, TypeError, r"sample_every=2.0 must be a whole number"),
+        ({"sample_every": True}, TypeError, r"sample_every=True must be a whole number"),
+        ({"require": ["enc1", "enc4"]}, ValueError,
+         r"require=\['enc1', 'enc4'\]: 'enc4' is not a signal"),
+        ({"require": [1]}, TypeError, r"require=\[1\]: 1 is not a signal"),
     ],
 )
-def test_bad_arguments_are_named(tmp_path, kw, match):
+def test_bad_arguments_are_named(tmp_path, kw, exc, match):
     p = tmp_path / "x.txt"
     export(p, 5, 10)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(exc, match=match):
         read_ecp_export(p, **kw)
 
 

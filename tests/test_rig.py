@@ -412,7 +412,7 @@ def test_bad_switches_and_encoders_are_refused():
         Imperfections(dac_saturation="False")
     with pytest.raises(TypeError, match="volts='no' must be True or False"):
         OpenLoop(volts="no")
-    with pytest.raises(ValueError, match="Ts=True must be positive"):
+    with pytest.raises(TypeError, match="Ts=True must be positive"):
         Rig(Ts=True)
     with pytest.raises(ValueError, match="unit=-1 must be a non-negative int"):
         Rig(unit=-1)

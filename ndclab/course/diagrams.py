@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ndclab.validate import flag, positive, real, show, text
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
@@ -77,12 +79,13 @@ class Connection:
     via: tuple[tuple[float, float], ...] = ()
 
 
-def _xy(at: object, name: str) -> tuple[float, float]:
-    """Validate a position and return it as a tuple of two floats."""
-    if (not isinstance(at, (tuple, list)) or len(at) != 2
-            or not all(isinstance(v, (int, float)) for v in at)):
-        raise TypeError(f"{at=} of {name!r} must be a pair of numbers (x, y)")
-    return float(at[0]), float(at[1])
+def _point(value: object, name: str) -> tuple[float, float]:
+    """Return a position ``(x, y)`` (a tuple or list of two finite reals) as two floats."""
+    if not isinstance(value, tuple | list):
+        raise TypeError(f"{name}={show(value)} must be a pair (x, y) of numbers")
+    if len(value) != 2:
+        raise ValueError(f"{name}={show(value)} must be a pair (x, y), not {len(value)} numbers")
+    return real(value[0], f"{name}[0]"), real(value[1], f"{name}[1]")
 
 
 class Diagram:
@@ -123,8 +126,7 @@ class Diagram:
         self.connections: list[Connection] = []
 
     def _add(self, element: Element) -> None:
-        if not isinstance(element.name, str) or not element.name:
-            raise TypeError(f"name={element.name!r} must be a non-empty str")
+        text(element.name, "name", blank_ok=False)
         if element.name in self.elements:
             raise ValueError(f"duplicate element name {element.name!r}")
         self.elements[element.name] = element
@@ -151,10 +153,8 @@ class Diagram:
         >>> d.elements["P"].size
         (1.5, 0.7)
         """
-        if not (width > 0 and height > 0):
-            raise ValueError(f"{width=} and {height=} of block {name!r} must be positive")
-        self._add(Element(name, "block", _xy(at, name), str(label),
-                          (float(width), float(height))))
+        size = (positive(width, "width"), positive(height, "height"))
+        self._add(Element(name, "block", _point(at, "at"), text(label, "label"), size))
 
     def sum(self, name: str, at: tuple[float, float], radius: float = 0.2) -> None:
         """Add a summing junction (a circle); signs come with :meth:`connect`.
@@ -175,9 +175,8 @@ class Diagram:
         >>> d.elements["e"].kind
         'sum'
         """
-        if not radius > 0:
-            raise ValueError(f"{radius=} of sum {name!r} must be positive")
-        self._add(Element(name, "sum", _xy(at, name), "", (2.0 * radius, 2.0 * radius)))
+        r = positive(radius, "radius")
+        self._add(Element(name, "sum", _point(at, "at"), "", (2.0 * r, 2.0 * r)))
 
     def branch(self, name: str, at: tuple[float, float]) -> None:
         """Add a branch (pick-off) point, drawn as a dot.
@@ -194,7 +193,7 @@ class Diagram:
         >>> d = Diagram()
         >>> d.branch("b", at=(4, 0))
         """
-        self._add(Element(name, "branch", _xy(at, name)))
+        self._add(Element(name, "branch", _point(at, "at")))
 
     def point(self, name: str, at: tuple[float, float], label: str = "") -> None:
         """Add a free end of a signal line (an input or an output), drawn as nothing.
@@ -214,7 +213,7 @@ class Diagram:
         >>> d = Diagram()
         >>> d.point("r", at=(0, 0), label=r"$r$")
         """
-        self._add(Element(name, "point", _xy(at, name), str(label)))
+        self._add(Element(name, "point", _point(at, "at"), text(label, "label")))
 
     def connect(self, src: str, dst: str, label: str = "", sign: str = "",
                 route: str = "auto", depth: float = 1.0, label_at: float = 0.5,
@@ -265,15 +264,16 @@ class Diagram:
             raise ValueError(f"{sign=} given but dst={dst!r} is not a sum")
         if route not in ROUTES:
             raise ValueError(f"{route=} must be one of {ROUTES}")
-        if not depth > 0:
-            raise ValueError(f"{depth=} must be positive")
-        if not 0.0 <= label_at <= 1.0:
+        text(label, "label")
+        depth_f = positive(depth, "depth")
+        if not 0.0 <= real(label_at, "label_at") <= 1.0:
             raise ValueError(f"{label_at=} must be in [0, 1]")
-        if arrow is None:
-            arrow = self.elements[dst].kind != "branch"
-        corners = tuple(_xy(p, f"via of {src!r}->{dst!r}") for p in via)
-        self.connections.append(Connection(src, dst, str(label), sign, route, float(depth),
-                                           float(label_at), bool(arrow), corners))
+        arrow = self.elements[dst].kind != "branch" if arrow is None else flag(arrow, "arrow")
+        if not isinstance(via, tuple | list):
+            raise TypeError(f"via={show(via)} must be a sequence of pairs (x, y)")
+        corners = tuple(_point(p, f"via[{i}]") for i, p in enumerate(via))
+        self.connections.append(Connection(src, dst, label, sign, route, depth_f,
+                                           float(label_at), arrow, corners))
 
     def path(self, connection: Connection) -> list[tuple[float, float]]:
         """Corner points of a connection's line, from the edge of ``src`` to that of ``dst``.
@@ -297,6 +297,8 @@ class Diagram:
         >>> d.path(d.connections[0])
         [(0.6, 0.0), (2.4, 0.0)]
         """
+        if not isinstance(connection, Connection):
+            raise TypeError(f"connection={show(connection)} must be a Connection")
         a, b = self.elements[connection.src], self.elements[connection.dst]
         (xa, ya), (xb, yb) = a.at, b.at
         route = connection.route
@@ -344,6 +346,7 @@ class Diagram:
         """
         import matplotlib.pyplot as plt
 
+        text(title, "title")
         if not self.elements:
             raise ValueError("the diagram has no elements to draw")
         x0, y0, x1, y1 = self._extent()

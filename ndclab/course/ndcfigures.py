@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from ndclab.course.diagrams import Diagram
+from ndclab.validate import positive, show, text
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -47,11 +48,9 @@ def ndc_block_diagram(paths: Sequence[tuple[str, str]], *, ax: Axes | None = Non
     'Fig. 2'
     >>> plt.close(ax.figure)
     """
-    rows = list(paths)
-    if not rows or any(len(p) != 2 or not all(isinstance(s, str) for s in p) for p in rows):
-        raise ValueError(f"paths={paths!r} must be a non-empty sequence of (str, str) pairs")
-    if not row_gap > 0:
-        raise ValueError(f"{row_gap=} must be positive")
+    rows = _label_pairs(paths)
+    positive(row_gap, "row_gap")
+    text(title, "title")
     d = Diagram()
     d.point("r", at=(0.0, 0.0))
     d.sum("e", at=(1.0, 0.0))
@@ -95,3 +94,19 @@ def ndc_block_diagram(paths: Sequence[tuple[str, str]], *, ax: Axes | None = Non
             d.connect(f"ret{i}", f"ret{i - 1}", sign="+")
     d.connect("ret0", "s", sign="-")
     return d.draw(ax=ax, title=title)
+
+
+def _label_pairs(paths: object) -> list[tuple[str, str]]:
+    """Return `paths` as a non-empty list of (str, str) pairs, or raise naming the bad entry."""
+    if isinstance(paths, str) or not isinstance(paths, Sequence):
+        raise TypeError(f"paths={show(paths)} must be a sequence of (str, str) pairs")
+    if not paths:
+        raise ValueError(f"paths={show(paths)} must hold at least one (B1i, N1i) pair")
+    for i, p in enumerate(paths):
+        if isinstance(p, str) or not isinstance(p, Sequence):
+            raise TypeError(f"paths[{i}]={show(p)} must be a pair (str, str)")
+        if len(p) != 2:
+            raise ValueError(f"paths[{i}]={show(p)} must be a pair (str, str), not {len(p)}")
+        text(p[0], f"paths[{i}][0]")
+        text(p[1], f"paths[{i}][1]")
+    return [(p[0], p[1]) for p in paths]

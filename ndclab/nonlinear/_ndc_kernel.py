@@ -139,7 +139,7 @@ def run_linear(A, band, banded, cols, B, Cv, D, blk, x0, lims, kg, bp, hb, slope
 # cache on the caller's file only, so the hash of that file is written here: a change there
 # must update MECHANISM_KERNEL_SHA256 (tests/test_ndcsim.py checks it), which changes this file
 # and so invalidates the cached run_mech (5-8 s of compilation saved at every kernel start).
-MECHANISM_KERNEL_SHA256 = "003539e8df961768"
+MECHANISM_KERNEL_SHA256 = "eb7091a7b5cec37b"
 
 
 @njit(cache=True)

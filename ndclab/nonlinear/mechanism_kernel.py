@@ -44,6 +44,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numba import njit
 
+from ndclab import validate
+
 __all__ = [
     "KernelMechanism",
     "IDX_DT",
@@ -123,10 +125,47 @@ def pack_params(head: np.ndarray, Ad: np.ndarray, Bd: np.ndarray, Cd: np.ndarray
     numpy.ndarray
         float64 vector ``[head, Ad.ravel(), Bd.ravel(), Cd.ravel(), Dd]``, length
         ``N_HEAD + nr * nr + 2 * nr + 1``.
+
+    Raises
+    ------
+    TypeError
+        If an argument does not hold real numbers.
+    ValueError
+        If `head` has not ``N_HEAD`` entries, holds NaN or an infinite entry other than
+        ``head[IDX_ULIM]`` (+inf: no clipping), or if ``head[IDX_NR]`` is not a whole number
+        >= 0; if a matrix has a non-finite entry or a size that does not fit nr.
+
+    Examples
+    --------
+    >>> head = np.zeros(N_HEAD)
+    >>> head[[IDX_DT, IDX_NSUB, IDX_M, IDX_ULIM, IDX_NR]] = 1e-3, 1, 1.0, np.inf, 1
+    >>> pack_params(head, np.eye(1), np.ones(1), np.ones(1), 0.0).size
+    17
     """
-    return np.concatenate(
-        [np.asarray(head, float), Ad.ravel(), Bd.ravel(), Cd.ravel(), np.array([float(Dd)])]
-    )
+    h = validate.array(head, "head", finite=False, ndim=1)
+    if h.size != N_HEAD:
+        raise ValueError(f"head={validate.show(head)} must have N_HEAD={N_HEAD} "
+                         f"entries, got {h.size}")
+    bad = np.isnan(h) | (np.isinf(h) & (np.arange(N_HEAD) != IDX_ULIM))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"head[{i}]={float(h[i])!r} must be finite")
+    if not h[IDX_ULIM] >= 0:
+        raise ValueError(f"head[IDX_ULIM]={float(h[IDX_ULIM])!r} must be >= 0 (inf: no clipping)")
+    nr = int(h[IDX_NR])
+    if nr < 0 or nr != h[IDX_NR]:
+        raise ValueError(f"head[IDX_NR]={float(h[IDX_NR])!r} must be a whole number >= 0")
+    a = validate.array(Ad, "Ad")
+    if a.shape != (nr, nr):
+        raise ValueError(f"Ad={validate.show(Ad)} must have shape ({nr}, {nr}) "
+                         f"(nr = head[IDX_NR]), got {a.shape}")
+    b, c = validate.array(Bd, "Bd"), validate.array(Cd, "Cd")
+    for name, v, given in (("Bd", b, Bd), ("Cd", c, Cd)):
+        if v.size != nr:
+            raise ValueError(f"{name}={validate.show(given)} must have nr = head[IDX_NR] = {nr} "
+                             f"entries, got {v.size}")
+    dd = validate.real(Dd, "Dd")
+    return np.concatenate([h, a.ravel(), b.ravel(), c.ravel(), [dd]])
 
 
 @njit(cache=True)

@@ -376,8 +376,9 @@ def time_base(
 def _positive(name: str, value: Any) -> float | None:
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating) \
-            or not (math.isfinite(value) and value > 0):
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise TypeError(f"{name}={value!r} must be positive (seconds): a real number")
+    if not (math.isfinite(value) and value > 0):
         raise ValueError(f"{name}={value!r} must be positive (seconds)")
     return float(value)
 
@@ -397,9 +398,11 @@ def _required(require: str | Sequence[str] | None) -> tuple[str, ...] | None:
     names = [require] if isinstance(require, str) else list(require)
     out = []
     for name in names:
+        if not isinstance(name, str):
+            raise TypeError(f"require={require!r}: {name!r} is not a signal name (a str)")
         key = SIGNAL_ALIASES.get(str(name).lower().replace(" ", "").replace("_", ""),
                                  SIGNAL_ALIASES.get(str(name).lower().replace(" ", "")))
-        if not isinstance(name, str) or key is None:
+        if key is None:
             raise ValueError(f"require={require!r}: {name!r} is not a signal; use names of "
                              f"{list(_SIGNALS)}")
         out.append(key)
@@ -452,8 +455,9 @@ def read(
     Ts = _positive("Ts", Ts)
     servo = _positive("servo_Ts", servo_Ts) or SERVO_TS
     if sample_every is not None:
-        if isinstance(sample_every, bool) or not isinstance(sample_every, int | np.integer) \
-                or sample_every < 1:
+        if isinstance(sample_every, bool) or not isinstance(sample_every, int | np.integer):
+            raise TypeError(f"sample_every={sample_every!r} must be a whole number >= 1 (an int)")
+        if sample_every < 1:
             raise ValueError(f"sample_every={sample_every!r} must be a whole number >= 1")
         if Ts is not None:
             raise ValueError(f"pass Ts= or sample_every=, not both ({Ts=}, {sample_every=})")

@@ -96,10 +96,11 @@ class Rig:
     coulomb_nm: tuple[float, float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        if isinstance(self.Ts, bool):
+            raise TypeError(f"Ts={self.Ts!r} must be positive: a real number, not a bool")
         if not isinstance(self.Ts, int | float):
             raise TypeError(f"Ts={self.Ts!r} must be a real number")
-        if isinstance(self.Ts, bool) or not (isinstance(self.Ts, int | float)
-                                             and math.isfinite(self.Ts) and self.Ts > 0):
+        if not (math.isfinite(self.Ts) and self.Ts > 0):
             raise ValueError(f"Ts={self.Ts!r} must be positive")
         if isinstance(self.servo_multiple, bool) or not isinstance(self.servo_multiple, int):
             raise TypeError(f"servo_multiple={self.servo_multiple!r} must be an int")
