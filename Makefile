@@ -66,9 +66,15 @@ unit: $(VENV)/.stamp-test $(VENV)/.warm-test
 
 nbval: $(VENV)/.stamp-test $(VENV)/.warm-test
 	NDCLAB_PROGRESS=0 $(PY) -m pytest -q -p no:cacheprovider -n $(JOBS) --dist loadfile \
-	    --nbval labs --nbval-sanitize-with tests/nbval_sanitize.cfg --nbval-kernel-name python3
+	    --nbval labs $(NBVAL_ARGS)
 
-test: lint unit nbval
+# one pytest run for the library tests and the labs' nbval cells (as `unit` + `nbval`, but
+# the two workers share out all of it: no second start-up, no idle worker at a phase's end)
+NBVAL_ARGS := --nbval-sanitize-with tests/nbval_sanitize.cfg --nbval-kernel-name python3
+
+test: lint $(VENV)/.warm-test
+	NDCLAB_PROGRESS=0 $(PY) -m pytest -q -p no:cacheprovider -n $(JOBS) --dist loadgroup \
+	    tests --doctest-modules ndclab --nbval labs $(NBVAL_ARGS)
 
 notebooks: $(VENV)/.stamp-test $(VENV)/.warm-test
 	$(PY) -m ndclab.course.build.run_notebooks labs

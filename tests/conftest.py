@@ -1,14 +1,17 @@
 """Shared pytest configuration: a non-interactive matplotlib backend, the NDC test loop.
 
-Also two speed-ups that change no check: the tests that execute notebooks in kernels are
-collected first, so that the two xdist workers share them and the fast tests fill in at the
-end (``make unit`` runs ``--dist loadgroup``; the grader's module fixture is one group), and
-the sandboxed kernels share one writable numba cache (:func:`sandbox_numba_cache`).
+Also speed-ups that change no check: the tests that execute notebooks in kernels (and, in
+``make test``, the labs' nbval cells) are collected first, so that the two xdist workers share
+them and the fast tests fill in at the end (``--dist loadgroup``; the grader's module fixture
+is one group, each lab's cells another), and the sandboxed kernels share one writable numba
+cache (:func:`sandbox_numba_cache`), seeded with the kernels ``python -m ndclab warm``
+compiled (:func:`_seed_numba_cache`), so that no kernel compiles again.
 """
 
 import os
 import shutil
 import tempfile
+from pathlib import Path
 
 import control as ct
 import matplotlib
@@ -21,6 +24,7 @@ pytest.register_assert_rewrite("bad_input_table")
 # the kernels that tests start show no progress bars (automated runs: NDCLAB_PROGRESS=0)
 os.environ.setdefault("NDCLAB_PROGRESS", "0")
 
+ROOT = Path(__file__).resolve().parents[1]
 LIMS4 = [0.014, 0.012, 0.005, 0.003]  # O'Brien & O'Brien 2019 §6.7
 
 # The tests that execute notebooks in Jupyter kernels (15-70 s each; the rest of the suite
@@ -37,6 +41,8 @@ _NUMBA_CACHE_ENV = "NDCLAB_TESTS_SANDBOX_NUMBA_CACHE"
 
 
 def _kernel_rank(item) -> int:
+    if str(item.fspath).endswith(".ipynb"):
+        return 0  # every lab's nbval cells (~5-20 s a lab)
     for rank, prefix in enumerate(KERNEL_TESTS):
         if item.nodeid.startswith(prefix):
             return rank
@@ -44,7 +50,13 @@ def _kernel_rank(item) -> int:
 
 
 def pytest_collection_modifyitems(items):
-    """Move the notebook-executing tests to the front (a stable sort: same order otherwise)."""
+    """Move the notebook-executing tests to the front (a stable sort: same order otherwise),
+    and keep the cells of one lab together on one xdist worker (nbval runs them in one kernel,
+    in order; ``make test`` collects labs/ and tests/ in one ``--dist loadgroup`` run)."""
+    for item in items:
+        path = Path(str(item.fspath))
+        if path.suffix == ".ipynb":
+            item.add_marker(pytest.mark.xdist_group(f"nbval:{path.name}"))
     items.sort(key=_kernel_rank)
 
 
@@ -58,8 +70,33 @@ def pytest_configure(config):
     # writable for them. Elsewhere (no /dev/shm, or no isolation) any temporary folder works.
     shm = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else None
     path = tempfile.mkdtemp(prefix="ndclab-tests-numba-", dir=shm)
+    _seed_numba_cache(path)
     os.environ[_NUMBA_CACHE_ENV] = path
     config._ndclab_numba_cache = path
+
+
+def _seed_numba_cache(path: str) -> int:
+    """Copy the kernels numba compiled next to their sources (``python -m ndclab warm``, which
+    ``make test`` runs first) into `path`, where a kernel with ``NUMBA_CACHE_DIR=path`` looks.
+
+    numba checks each entry against its source file's content hash, so a copy of a stale
+    entry is recompiled as it would be in the tree; nothing else changes. Returns the number
+    of files copied.
+    """
+    from numba.core.caching import _CacheLocator
+
+    n = 0
+    for cache in (ROOT / "ndclab").rglob("__pycache__"):
+        entries = [*cache.glob("*.nbi"), *cache.glob("*.nbc")]
+        if not entries:
+            continue
+        sub = _CacheLocator.get_suitable_cache_subpath(str(cache.parent / "kernel.py"))
+        dest = os.path.join(path, sub)
+        os.makedirs(dest, exist_ok=True)
+        for entry in entries:
+            shutil.copy2(entry, dest)
+            n += 1
+    return n
 
 
 def pytest_unconfigure(config):

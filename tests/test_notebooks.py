@@ -112,3 +112,53 @@ def test_only_widget_cells_are_skipped_by_nbval(notebook):
             assert "widget" in tags and "widgets." in cell.source, (
                 f"{path.name}: cell {i} is skipped by nbval but is not a live-widget cell")
         assert "NBVAL_RAISES_EXCEPTION" not in marks, f"{path.name}: cell {i} expects an error"
+
+
+#: the width a lab page and its handout show without a horizontal scroll (issue #17; ruff
+#: holds the code of every cell to it through labs/ruff.toml)
+COLUMNS = 88
+
+
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+
+
+def _rendered_text(cell) -> str:
+    """The text a reader sees of a code cell's outputs (streams and plain results, no images)."""
+    parts = []
+    for out in cell.get("outputs", []):
+        if out.get("output_type") == "stream":
+            parts.append(out.get("text", ""))
+        elif "text/plain" in out.get("data", {}) and not (
+            {"image/png", "text/html", WIDGET_VIEW} & set(out["data"])
+        ):  # a figure, a table or a live widget is shown instead of the plain text
+            parts.append(out["data"]["text/plain"])
+    return "".join(parts)
+
+
+def test_rendered_code_and_output_fit_88_columns(notebook):
+    from ndclab.course.edition import DROPPED_TAGS
+
+    path, nb = notebook
+    wide = []
+    for i, cell in enumerate(_code_cells(nb)):
+        if DROPPED_TAGS & set(cell.metadata.get("tags", [])):
+            continue  # not on the page
+        for kind, text in (("code", cell.source), ("output", _rendered_text(cell))):
+            wide += [f"code cell {i} {kind}: {len(line)} columns: {line[:60]}..."
+                     for line in text.splitlines() if len(line) > COLUMNS]
+    assert not wide, f"{path.name}: lines wider than {COLUMNS} columns:\n" + "\n".join(wide[:20])
+
+
+#: an explicit font size below the course style's 11 pt (9 pt as the labs' 80-dpi figures are
+#: shown) or a relative size that shrinks it; matplotlib's default sizes come from the style
+SMALL_FONT = re.compile(
+    r"(?:\b(?:font|label|title_font)size\s*=|['\"](?:font)?size['\"]\s*:)\s*"
+    r"(?:(?:[0-9]|10)(?:\.\d*)?\b|['\"](?:xx?-)?small['\"])"
+)
+
+
+def test_no_lab_shrinks_the_course_fonts(notebook):
+    path, nb = notebook
+    small = [f"code cell {i}: {m.group(0)}" for i, cell in enumerate(_code_cells(nb))
+             for m in SMALL_FONT.finditer(cell.source)]
+    assert not small, f"{path.name} sets fonts below the course style's 11 pt: {small[:10]}"

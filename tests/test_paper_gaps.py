@@ -116,7 +116,8 @@ def test_run_metrics_closed_form_and_fractions():
                         P)
     assert not short.limit_cycle_checked and np.isnan(short.limit_cycle_hz)
     text = metrics_table({("lin", 1): m, ("short", 2): short})
-    assert "none" in text.splitlines()[1] and "not checked" in text.splitlines()[2]
+    assert "none" in text.splitlines()[2] and "not checked" in text.splitlines()[3]
+    assert max(len(line) for line in text.splitlines()) <= 88
 
 
 def test_run_metrics_validates():
@@ -134,7 +135,7 @@ def test_run_metrics_validates():
 
 def test_metrics_table_reports_a_limit_cycle():
     m = RunMetrics("x", 1e-3, 0.01, 20.0, -1.0, 80.0, 1.0, 0.0, 16.9, True, False)
-    assert metrics_table({("GI", 3): m}).splitlines()[1].endswith("16.9 Hz")
+    assert metrics_table({("GI", 3): m}).splitlines()[2].endswith("16.9 Hz")
 
 
 # ---------------------------------------------------------------------- burst threshold

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from typing import Any
 
@@ -66,7 +67,9 @@ class CheckResult:
         what = self.direction
         if what in ("too high", "too low", "off"):
             what += f" (tolerance {self.tolerance})"
-        return f"FAIL  {self.name}: {what}. Hint: {self.hint}"
+        hint = textwrap.fill(f"Hint: {self.hint}", width=88, initial_indent="      ",
+                             subsequent_indent="      ")
+        return f"FAIL  {self.name}: {what}.\n{hint}"
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ndclab import validate
+from ndclab.rig.style import styled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -188,21 +189,25 @@ def course_table(labs: tuple[Lab, ...] = LABS) -> str:
     Returns
     -------
     str
-        A header line, then one line per lab: number, title, source and the labs it builds on.
+        Two header lines, then two lines per lab (at most 88 columns): number, title and
+        the labs it builds on; below them, its source.
 
     Examples
     --------
-    >>> print(course_table().splitlines()[1][:30])
-    00   A tour of the virtual lab
+    >>> for line in course_table().splitlines()[4:6]:
+    ...     print(line)
+    01   Plant identification                                00
+         ECP Model 205 supplement §6.1i
     """
     _check_labs(labs)
-    rows = [f"{'Lab':<5}{'Title':<52}{'Source':<44}{'Builds on'}"]
+    rows = [f"{'Lab':<5}{'Title':<52}Builds on", f"{'':<5}Source"]
     for lab in labs:
         req = ", ".join(f"{r:02d}" for r in lab.requires) or "-"
-        rows.append(f"{lab.number:02d}   {lab.title:<52}{lab.source:<44}{req}")
+        rows += [f"{lab.number:02d}   {lab.title:<52}{req}", f"{'':<5}{lab.source}"]
     return "\n".join(rows)
 
 
+@styled
 def plot_course_map(labs: tuple[Lab, ...] = LABS, ax: Axes | None = None) -> Axes:
     """Draw the labs as a dependency graph on ``ax`` and return the Axes.
 
@@ -214,7 +219,7 @@ def plot_course_map(labs: tuple[Lab, ...] = LABS, ax: Axes | None = None) -> Axe
     labs : tuple of Lab
         The labs to list, in order; default :data:`LABS`, the whole course.
     ax : matplotlib.axes.Axes or None
-        Axes to draw on; None draws on a new 8 x 3 inch figure.
+        Axes to draw on; None draws on a new 10 x 3.6 inch figure.
 
     Returns
     -------
@@ -225,23 +230,32 @@ def plot_course_map(labs: tuple[Lab, ...] = LABS, ax: Axes | None = None) -> Axe
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(8, 3))
-    pos = {lab.number: (lab.number, 1.0 if lab.ecp else 0.0) for lab in labs}
+        _, ax = plt.subplots(figsize=(10, 3.6))
+    # the tour (Lab 00, this package's own) sits between the manual's row and the paper's
+    pos = {lab.number: (lab.number, 1.0 if lab.ecp else 0.0 if lab.number else 0.5)
+           for lab in labs}
     for lab in labs:
         for req in lab.requires:
-            if req in pos:
-                ax.annotate("", xy=pos[lab.number], xytext=pos[req],
-                            arrowprops={"arrowstyle": "->", "color": "0.55", "lw": 0.8,
-                                        "shrinkA": 9, "shrinkB": 9,
-                                        "connectionstyle": "arc3,rad=0.25"})
+            if req not in pos:
+                continue
+            (x0, y0), (x1, y1) = pos[req], pos[lab.number]
+            # within a row the arrow arcs away from the other row (above the ECP row, below
+            # the NDC row), higher the longer it is; across rows it is nearly straight
+            # (arc3: apex height = rad x half the chord; about 0.2 in + 0.05 in per lab between)
+            span = abs(x1 - x0)
+            rad = 0.1 if y0 != y1 else (-1.0 if y1 else 1.0) * min(1.0, (0.9 + 0.2 * span) / span)
+            ax.annotate("", xy=(x1, y1), xytext=(x0, y0),
+                        arrowprops={"arrowstyle": "->", "color": "0.55", "lw": 0.8,
+                                    "shrinkA": 10, "shrinkB": 10,
+                                    "connectionstyle": f"arc3,rad={rad:.2f}"})
     for lab in labs:
         x, y = pos[lab.number]
-        color = "tab:blue" if y else "tab:red"
-        ax.plot(x, y, "o", ms=17, color=color, alpha=0.85)
+        color = {1.0: "tab:blue", 0.0: "tab:red"}.get(y, "0.45")
+        ax.plot(x, y, "o", ms=20, color=color, alpha=0.9)
         ax.text(x, y, f"{lab.number:02d}", ha="center", va="center", color="white",
-                fontsize=8, fontweight="bold")
+                fontweight="bold")
     ax.set_xlim(-0.8, max(pos) + 0.8)
-    ax.set_ylim(-0.7, 1.7)
+    ax.set_ylim(-0.8, 2.3)
     ax.set_yticks([0, 1], ["NDC paper", "ECP manual"])
     ax.set_xticks([])
     ax.set_title("Labs and what they build on")

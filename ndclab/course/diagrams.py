@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ndclab.rig.style import styled
 from ndclab.validate import flag, positive, real, show, text
 
 if TYPE_CHECKING:
@@ -323,6 +324,7 @@ class Diagram:
         pts[-1] = _clip(b, pts[-1], pts[-2])
         return [(round(x, 12), round(y, 12)) for x, y in pts]
 
+    @styled
     def draw(self, ax: Axes | None = None, title: str = "") -> Axes:
         """Draw the diagram on ``ax`` and return the Axes.
 
@@ -402,8 +404,7 @@ class Diagram:
             # travel: entries from the left, top, right and bottom get the four quadrants
             nx, ny = -dy, dx
             ax.text(xe - dx * 0.8 * r + nx * r, ye - dy * 0.8 * r + ny * r,
-                    "$-$" if c.sign == "-" else "$+$", ha="center", va="center",
-                    fontsize=_FONT - 1)
+                    "$-$" if c.sign == "-" else "$+$", ha="center", va="center", fontsize=_FONT)
 
 
 def _unit(dx: float, dy: float) -> tuple[float, float]:

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from ndclab.course.diagrams import Diagram
+from ndclab.rig.style import styled
 from ndclab.validate import positive, show, text
 
 if TYPE_CHECKING:
@@ -14,6 +15,7 @@ if TYPE_CHECKING:
 __all__ = ["ndc_block_diagram"]
 
 
+@styled
 def ndc_block_diagram(paths: Sequence[tuple[str, str]], *, ax: Axes | None = None,
                       title: str = "", row_gap: float = 1.2) -> Axes:
     """Draw the NDC loop: C(s), the actuator A(u), P(s), U1 paths B1i -> N1i and the U3 NDC.

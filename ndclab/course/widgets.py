@@ -26,6 +26,7 @@ from ndclab.course.livepanel import LivePanel
 from ndclab.linear.design import pd_natural_frequency, rate_feedback_notch
 from ndclab.rig import Rig
 from ndclab.rig.controllers import PID
+from ndclab.rig.style import styled
 from ndclab.rig.trajectory import step
 
 if TYPE_CHECKING:
@@ -90,7 +91,7 @@ class _StepMagnitude:
         (self.command,) = ax1.plot([], [], "k--", lw=0.8, label="command")
         (self.response,) = ax1.plot([], [], label=f"encoder {encoder}")
         ax1.set(xlabel="Time (s)", ylabel="Position (counts)")
-        ax1.legend(loc="center right", fontsize=8)
+        ax1.legend(loc="center right")
         (self.magnitude,) = ax2.semilogx([], [])
         ax2.axhline(ref_db, color="0.6", lw=0.6, ls=":")
         ax2.set(xlabel="Frequency (Hz)", ylabel=ylabel, title=title2)
@@ -168,6 +169,7 @@ def _pd_data(kp: float, kd: float, rig: Rig | None = None,
     return run, f, mag, f"kp={kp:.3f}, kd={kd:.4f}: wn={wn_hz:.2f} Hz, zeta={zeta:.2f}"
 
 
+@styled
 def pd_figure(kp: float = 0.10, kd: float = 0.016, *, rig: Rig | None = None,
               axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
     """Step response on the rig and closed-loop magnitude for PD gains (§6.2i).
@@ -267,6 +269,7 @@ def _notch_data(Kv: float, notch_hz: float, kp: float,
     return run, f, mag, f"Kv={Kv:.3f}, notch {notch_hz:.0f} Hz, kp={kp:.3f}"
 
 
+@styled
 def notch_figure(Kv: float = 0.01, notch_hz: float = 10.0, kp: float = 0.06, *,
                  axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
     """Rate feedback + notch design (§6.5i): step on the rig and the open-loop magnitude.
@@ -433,7 +436,7 @@ class _PLRSpectra:
         ax2.set(xlim=(1, 1000), xlabel="frequency (Hz)", ylabel="feedback (dB)")
         for ax in self.axes:
             ax.grid(True, which="both", alpha=0.3)
-        ax2.legend(fontsize=7)
+        ax2.legend()
         self._psd_labels: list[str] | None = None
 
     def update(self, out: dict[str, tuple[Result, np.ndarray, np.ndarray]]) -> None:
@@ -445,7 +448,7 @@ class _PLRSpectra:
             feedback.set_data(f, fb)
         labels = [r.label for r, _, _ in out.values()]
         if labels != self._psd_labels:  # the run labels name the level: legend on first data
-            self.axes[0].legend(fontsize=7)
+            self.axes[0].legend()
             self._psd_labels = labels
         _, f, fb = out[_PLR_NAMES[1]]
         lo, hi = (f >= 1) & (f <= 10), (f >= 50) & (f <= 100)
@@ -454,6 +457,7 @@ class _PLRSpectra:
         _rescale(self.axes)
 
 
+@styled
 def plr_figure(u11: float = 0.014, u12: float = 0.012, u13: float = 0.005, u14: float = 0.003,
                *, level: int = 1, duration_s: float = 1.0, seed: int = 14,
                axes: Sequence[Axes] | None = None) -> Sequence[Axes]:

@@ -15,6 +15,7 @@ from ndclab.linear._common import numeric
 from ndclab.linear._loops import check_law, eval_coeffs, plant_fr
 from ndclab.linear.design import ControlLaw
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
+from ndclab.rig.style import styled
 from ndclab.validate import integer, real, show
 
 if TYPE_CHECKING:
@@ -142,6 +143,7 @@ class LoopComparison:
     mag_db: np.ndarray
     phase_deg: np.ndarray
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot both magnitudes (dB) against frequency (Hz) on `ax`.
 
@@ -310,6 +312,7 @@ class InertiaSensitivity:
     which: str
     S: np.ndarray
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot ``|S_J|`` in dB against frequency (Hz) on `ax` (Fig. 6.2-5i).
 

@@ -20,15 +20,15 @@ from ndclab.rig.controllers import Controller, GeneralForm
 from ndclab.rig.ecp205 import KC, KS, PlantParams, plant_ss
 from ndclab.rig.hardware import UnstableDesignWarning
 from ndclab.rig.run import Run
+from ndclab.rig.style import styled
 from ndclab.rig.trajectory import step
 from ndclab.validate import positive
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["s_to_z", "zoh_tf", "DigitalDesign", "discrete_pole_placement",
-           "sampled_loop_poles", "IndicialResponse", "indicial_response", "TsSweep", "ts_sweep",
-           "plot_z_plane"]
+__all__ = ["s_to_z", "zoh_tf", "DigitalDesign", "discrete_pole_placement", "sampled_loop_poles",
+           "IndicialResponse", "indicial_response", "TsSweep", "ts_sweep", "plot_z_plane"]
 
 def s_to_z(poles_s: ArrayLike, Ts: float) -> np.ndarray:
     """Map s-plane poles (rad/s) to the z-plane of sampling period `Ts`: ``z = exp(s Ts)``.
@@ -177,6 +177,7 @@ class DigitalDesign:
         den = np.polynomial.polynomial.polyadd(np.convolve(a, R), np.convolve(b, S))
         return _ascending_to_tf(np.convolve(b, T), den, self.Ts)
 
+    @styled
     def plot(self, ax: Axes | None = None, label: str | None = "direct digital design") -> Axes:
         """Plot the closed-loop poles in the z-plane with the unit circle.
 
@@ -342,6 +343,7 @@ class IndicialResponse:
         """The effort in DAC volts (``u ks kc`` = ``u 10/1024``), as ``Run.control_v``."""
         return self.u * (KS * KC)
 
+    @styled
     def plot(self, ax: Axes | None = None, label: str | None = "python-control") -> Axes:
         """Plot the effort (V) as the held staircase the DAC outputs.
 
@@ -403,8 +405,7 @@ def indicial_response(controller: GeneralForm, n_samples: int,
     G = _ascending_to_tf(np.array(controller.T), np.array(controller.R), controller.Ts)
     t = controller.Ts * np.arange(n_samples)
     resp = control.forced_response(G, T=t, U=np.full(n_samples, float(amplitude)))
-    return IndicialResponse(t=t, u=np.ravel(resp.outputs).astype(float),
-                            amplitude=float(amplitude))
+    return IndicialResponse(t=t, u=np.ravel(resp.outputs).astype(float), amplitude=float(amplitude))
 
 
 @dataclass(frozen=True)
@@ -460,6 +461,7 @@ class TsSweep:
         late = self.late_pp_counts
         return self.aborted | ((late > min_pp) & (late >= ratio * self.prev_pp_counts))
 
+    @styled
     def plot(self, ax: Axes | None = None, label: str | None = None) -> Axes:
         """Plot the overshoot against Ts (ms); unstable periods get a red cross.
 
@@ -555,13 +557,12 @@ def ts_sweep(rig: Rig, design: Controller | Callable[[float], Controller],
 
 
 def _axes(ax: Axes | None) -> Axes:
-    if ax is None:
-        import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt
 
-        _, ax = plt.subplots()
-    return ax
+    return plt.subplots()[1] if ax is None else ax
 
 
+@styled
 def plot_z_plane(poles_z: ArrayLike, ax: Axes | None = None, label: str | None = None,
                  marker: str = "x") -> Axes:
     """Plot poles in the z-plane with the unit circle (the stability boundary).

@@ -12,6 +12,7 @@ from scipy import signal
 
 from ndclab.linear._common import numeric
 from ndclab.linear._records import check_record
+from ndclab.rig.style import styled
 from ndclab.validate import flag, integer, nonnegative, real
 
 if TYPE_CHECKING:
@@ -87,6 +88,7 @@ class FreeResponse:
     log_dec: float
     n_cycles: float
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot the record and the extrema used; return the Axes.
 
@@ -241,6 +243,7 @@ class ModalEstimate:
     omega_n: np.ndarray
     zeta: np.ndarray
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot each band-passed mode with its extrema on one Axes; return it.
 

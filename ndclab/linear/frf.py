@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike
 from scipy import signal
 
 from ndclab.linear._common import numeric
+from ndclab.rig.style import styled
 from ndclab.validate import flag, integer, nonnegative, positive, real, show
 
 if TYPE_CHECKING:
@@ -77,6 +78,7 @@ class FrfEstimate:
             resp = resp[:, np.newaxis, :]
         return control.FrequencyResponseData(resp, omega)
 
+    @styled
     def plot(self, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
         """Draw magnitude (dB) and coherence versus frequency on two Axes; return them.
 

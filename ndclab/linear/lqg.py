@@ -18,6 +18,7 @@ from ndclab.rig.apparatus import Rig
 from ndclab.rig.controllers import CompiledController, Controller
 from ndclab.rig.ecp205 import KE, PlantParams, plant_matrices
 from ndclab.rig.run import Run
+from ndclab.rig.style import styled
 from ndclab.rig.zoh import zoh_plant
 from ndclab.validate import positive
 
@@ -265,6 +266,7 @@ class LqgDesign:
         sys = control.ss(Ac, Bc, Ce, De, self.Ts)
         return np.asarray(control.forced_response(sys, U=w, X0=x0).outputs)
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot the controller and observer poles (as s-plane poles, in Hz).
 

@@ -169,7 +169,7 @@ def sustained_oscillation(t: ArrayLike, y: ArrayLike, *,
 
 def describe_step(run: Run, amplitude: float, *, effort_limit_v: float = 10.0,
                   encoder: int = 2, last_s: float = 0.5) -> str:
-    """One line on a step run: abort, saturated share, largest twist, final oscillation.
+    """Two lines on a step run: abort, saturated share; largest twist, final oscillation.
 
     Parameters
     ----------
@@ -188,8 +188,9 @@ def describe_step(run: Run, amplitude: float, *, effort_limit_v: float = 10.0,
     Returns
     -------
     str
-        E.g. ``"  4500 counts: ran, saturated 12.0 % of the time, largest twist 2400
-        counts, last 0.5 s peak-to-peak 3100"``.
+        E.g. ``"  4500 counts: ran, saturated 12.0 % of the time,"`` and, indented on a
+        second line, ``"largest twist  2400 counts, last 0.5 s peak-to-peak   3100"`` (each
+        line fits 88 columns, as the labs' printed output does).
     """
     from ndclab.rig.run import Run
 
@@ -203,8 +204,8 @@ def describe_step(run: Run, amplitude: float, *, effort_limit_v: float = 10.0,
     late = run.t > run.t[-1] - last_s
     sat = np.mean(np.abs(run.control_v) >= effort_limit_v - 1e-9)
     abort = f"aborted at {run.abort.time_s:.3f} s ({run.abort.limit})" if run.aborted else "ran"
-    return (f"{amplitude:6.0f} counts: {abort}, saturated {100 * sat:4.1f} % of the time, "
-            f"largest twist {twist:5.0f} counts, last {last_s:g} s peak-to-peak "
+    return (f"{amplitude:6.0f} counts: {abort}, saturated {100 * sat:4.1f} % of the time,\n"
+            f"{'':15s}largest twist {twist:5.0f} counts, last {last_s:g} s peak-to-peak "
             f"{np.ptp(run.enc(encoder)[late]):6.0f}")
 
 

@@ -13,6 +13,7 @@ from numpy.typing import ArrayLike
 
 from ndclab.linear._common import check_params
 from ndclab.linear.measure import SineFit, sine_fit
+from ndclab.rig.style import styled
 from ndclab.validate import positive
 
 if TYPE_CHECKING:
@@ -98,6 +99,7 @@ class Modes:
         """Frequencies ``omega / 2π`` (Hz)."""
         return self.omega / (2 * np.pi)
 
+    @styled
     def plot(self, ax: Axes | None = None, which: Sequence[int] | None = None) -> Axes:
         """Draw the shapes as disk angle against disk number, one line per shape.
 
@@ -127,7 +129,8 @@ class Modes:
         ax.set_xticks(disks)
         ax.set_xlabel("disk")
         ax.set_ylabel("relative disk angle")
-        ax.legend(fontsize=8)
+        # short handles, little padding: the lines of a few disks fill the axes
+        ax.legend(handlelength=1.2, handletextpad=0.5, borderaxespad=0.3)
         return ax
 
 
@@ -277,6 +280,7 @@ class OperatingShape:
         r = self.ratios
         return np.abs(r) * np.where(np.cos(np.angle(r)) >= 0, 1.0, -1.0)
 
+    @styled
     def plot(self, ax: Axes | None = None, label: str | None = None) -> Axes:
         """Draw `shape` as markers against disk number.
 

@@ -15,6 +15,7 @@ from ndclab.linear._common import check_params
 from ndclab.linear.analysis import loop_margins, state_feedback_open_loop
 from ndclab.rig.ecp205 import plant_matrices
 from ndclab.rig.hardware import draw_unit
+from ndclab.rig.style import styled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -79,6 +80,7 @@ class UnitSpread:
         """Largest real part of the closed-loop poles per unit (Hz; < 0: stable)."""
         return self.poles.real.max(axis=1) / (2 * np.pi)
 
+    @styled
     def plot(self, ax: Axes | None = None, label: str | None = None) -> Axes:
         """Draw the pole cloud of all units in the s-plane (Hz), as Fig. 6.7-2i.
 
@@ -174,6 +176,7 @@ class ParameterSweep:
         """True where every closed-loop pole is in the open left half plane."""
         return self.max_real < 0
 
+    @styled
     def plot(self, ax: Axes | None = None, label: str | None = None) -> Axes:
         """Draw the largest real part (Hz) against the factor, with the stability limits.
 

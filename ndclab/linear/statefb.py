@@ -13,6 +13,7 @@ from ndclab.linear._common import check_params, numeric, tf
 from ndclab.linear.design import ControlLaw, PDGains, pd_gains, plant_tfs
 from ndclab.rig.controllers import StateFeedback
 from ndclab.rig.ecp205 import PlantParams, plant_matrices
+from ndclab.rig.style import styled
 from ndclab.validate import integer, nonnegative, positive, show
 
 if TYPE_CHECKING:
@@ -289,6 +290,7 @@ class LqrFamily:
         return ControlLaw.from_tfs(float(self.prefilter[i]),
                                    [tf([K[2 * j + 1], K[2 * j]]) for j in range(K.size // 2)])
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot the closed-loop poles in Hz, one marker series per r (Fig. 6.7-2i).
 

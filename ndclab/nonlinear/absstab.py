@@ -30,6 +30,7 @@ from ndclab.nonlinear.domains import (  # noqa: F401 - part of this module's API
     sector_from_saturation,
 )
 from ndclab.nonlinear.lti import check_model
+from ndclab.rig.style import styled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -129,6 +130,7 @@ class CircleCriterionResult:
     Kmax: np.ndarray
     reasons: tuple[str, ...]
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot the characteristic loci of Kmin G (see `stabplots.plot_characteristic_loci`).
 
@@ -146,6 +148,7 @@ class CircleCriterionResult:
 
         return plot_characteristic_loci(self, ax=ax)
 
+    @styled
     def plot_min_eig(self, ax: Axes | None = None) -> Axes:
         """Plot lambda_min(Z + Z^H) versus frequency (see `stabplots.plot_min_eigenvalue`).
 
@@ -426,6 +429,7 @@ class SisoCircleResult:
     margin: float
     mimo: CircleCriterionResult
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot the Nyquist curve and the disc D(k1, k2) (see `stabplots.plot_circle`).
 

@@ -159,17 +159,22 @@ def metrics_table(metrics: Mapping[tuple[str, object], RunMetrics]) -> str:
     Returns
     -------
     str
-        A header line and one line per run: level, name, y rms (mV), u rms (mV), the
-        feedback (dB), the regenerative peak (dB, Hz), % in U1, % saturated, limit cycle.
+        Two header lines and one line per run (at most 82 columns): level, name, y rms (mV),
+        u rms (mV), the feedback (dB), the regenerative peak (dB, Hz), % in U1, % saturated,
+        limit cycle.
 
     Examples
     --------
     >>> m = RunMetrics("x", 1e-3, 0.01, 20.0, -1.0, 80.0, 1.0, 0.0, float("nan"), True, False)
-    >>> print(metrics_table({("GDNDC", 1): m}).splitlines()[1])
-      1    GDNDC        1.00        10.0          20.0      -1.0 at  80     100.0    0.0  none
+    >>> print(metrics_table({("GDNDC", 1): m}))
+    level  design    y rms   u rms  feedback       peak dB   in U1    sat  limit
+                      (mV)    (mV)      (dB)         at Hz     (%)    (%)  cycle
+      1    GDNDC      1.00    10.0      20.0   -1.0 at  80   100.0    0.0  none
     """
-    lines = ["level  design  y rms (mV)  u rms (mV)  feedback (dB)  peak (dB at Hz)  % in U1  "
-             "% sat  limit cycle"]
+    head = [("level", "design", "y rms", "u rms", "feedback", "peak dB", "in U1", "sat", "limit"),
+            ("", "", "(mV)", "(mV)", "(dB)", "at Hz", "(%)", "(%)", "cycle")]
+    lines = [f"{a:<6} {b:<7} {c:>7} {d:>7} {e:>9} {f:>13} {g:>7} {h:>6}  {i}"
+             for a, b, c, d, e, f, g, h, i in head]
     for (name, lev), m in metrics.items():
         if not isinstance(m, RunMetrics):
             raise TypeError(f"metrics[{(name, lev)!r}] must be a RunMetrics, got {type(m)}")
@@ -179,9 +184,9 @@ def metrics_table(metrics: Mapping[tuple[str, object], RunMetrics]) -> str:
             lc = "not checked"
         else:
             lc = "none" if np.isnan(m.limit_cycle_hz) else f"{m.limit_cycle_hz:.1f} Hz"
-        lines.append(f"  {lev!s:<4} {name:<7} {1e3 * m.y_rms:9.2f}  {1e3 * m.u_rms:10.1f}"
-                     f"  {m.feedback_db:12.1f}  {m.peak_db:8.1f} at {m.peak_hz:3.0f}"
-                     f"  {100 * m.frac_u1:8.1f}  {100 * m.frac_saturated:5.1f}  {lc}")
+        lines.append(f"  {lev!s:<4} {name:<7} {1e3 * m.y_rms:7.2f} {1e3 * m.u_rms:7.1f}"
+                     f" {m.feedback_db:9.1f} {m.peak_db:6.1f} at {m.peak_hz:3.0f}"
+                     f" {100 * m.frac_u1:7.1f} {100 * m.frac_saturated:6.1f}  {lc}")
     return "\n".join(lines)
 
 

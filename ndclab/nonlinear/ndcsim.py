@@ -38,6 +38,7 @@ from ndclab.nonlinear import mechanism_kernel as MK
 from ndclab.nonlinear.architectures import Architecture, as_siso
 from ndclab.nonlinear.limitcycle import LimitCycle, detect_limit_cycle
 from ndclab.nonlinear.lti import freqresp_siso, sparse_realization
+from ndclab.rig.style import styled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -283,6 +284,7 @@ class Result:
         """
         return None if self.diverged else detect_limit_cycle(self.y, self.fs, **kw)
 
+    @styled
     def plot_spectrum(self, ax: Axes | None = None, signal: str = "y", **kw: Any) -> Axes:
         """Plot the PSD in dB on ``ax`` (log frequency axis); returns the Axes.
 
@@ -309,6 +311,7 @@ class Result:
         ax.set_ylabel(f"PSD of {signal} (dB/Hz)")
         return ax
 
+    @styled
     def plot(self, ax: Axes | None = None, **kw: Any) -> Axes:
         """Plot the sensor signal against time on ``ax``; returns the Axes.
 

@@ -13,6 +13,7 @@ from scipy.optimize import minimize_scalar
 from ndclab import validate
 from ndclab.nonlinear.charloci import check_omega, default_omega, eval_ss, minimal_realization
 from ndclab.nonlinear.lti import check_model
+from ndclab.rig.style import styled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -56,6 +57,7 @@ class PopovResult:
     k_max: float
     q_k_max: float
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Draw the Popov plot with the Popov line (see `stabplots.plot_popov`).
 

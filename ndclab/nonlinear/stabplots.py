@@ -9,6 +9,8 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.patches import Circle
 
+from ndclab.rig.style import styled
+
 if TYPE_CHECKING:
     from ndclab.nonlinear.absstab import CircleCriterionResult, SisoCircleResult
     from ndclab.nonlinear.popov import PopovResult
@@ -21,10 +23,16 @@ __all__ = [
 ]
 
 
+#: a legend with short handles and little padding, for crowded axes
+_COMPACT_LEGEND = {"handlelength": 1.2, "handletextpad": 0.5, "columnspacing": 1.0,
+                   "borderaxespad": 0.3}
+
+
 def _axes(ax: Axes | None) -> Axes:
     return plt.gca() if ax is None else ax
 
 
+@styled
 def plot_characteristic_loci(result: CircleCriterionResult, ax: Axes | None = None) -> Axes:
     """Characteristic loci of Kmin G over the full contour, with the critical point -1.
 
@@ -60,10 +68,13 @@ def plot_characteristic_loci(result: CircleCriterionResult, ax: Axes | None = No
     ax.set_title(f"Characteristic loci of Kmin G ({result.n_encirclements} encirclements)")
     ax.axhline(0, color="0.8", lw=0.5)
     ax.axvline(0, color="0.8", lw=0.5)
-    ax.legend(fontsize="small")
+    # one entry per locus and one for -1: from four entries on, two compact columns (one
+    # column of the 6x6 Teq of Lab 14 covered most of an axes half a lab figure wide)
+    ax.legend(ncol=1 if len(result.loci) < 3 else 2, **_COMPACT_LEGEND)
     return ax
 
 
+@styled
 def plot_min_eigenvalue(result: CircleCriterionResult, ax: Axes | None = None) -> Axes:
     """Plot lambda_min(Z(jw) + Z(jw)^H) versus frequency (rad/s), marking the minimum.
 
@@ -97,12 +108,13 @@ def plot_min_eigenvalue(result: CircleCriterionResult, ax: Axes | None = None) -
     if result.omega_min_eig > 0:
         ax.plot([result.omega_min_eig], [result.min_eig_value], "ko", ms=4,
                 label=f"min {result.min_eig_value:.3g} at {result.omega_min_eig:.3g} rad/s")
-        ax.legend(fontsize="small")
+        ax.legend()
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel(r"$\lambda_{min}(Z + Z^H)$")
     return ax
 
 
+@styled
 def plot_circle(result: SisoCircleResult, ax: Axes | None = None) -> Axes:
     """Plot the Nyquist curve of G with the disc D(k1, k2) (or the half plane for k1 = 0).
 
@@ -142,10 +154,11 @@ def plot_circle(result: SisoCircleResult, ax: Axes | None = None) -> Axes:
     ax.set_xlabel("Re")
     ax.set_ylabel("Im")
     ax.set_title("Circle criterion: " + ("passed" if result.passed else "failed"))
-    ax.legend(fontsize="small")
+    ax.legend()
     return ax
 
 
+@styled
 def plot_popov(result: PopovResult, ax: Axes | None = None) -> Axes:
     """Draw the Popov plot (Re G, w Im G) with the Popov line through -1/k of slope 1/q.
 
@@ -183,5 +196,5 @@ def plot_popov(result: PopovResult, ax: Axes | None = None) -> Axes:
     ax.set_xlabel(r"Re $G(j\omega)$")
     ax.set_ylabel(r"$\omega$ Im $G(j\omega)$")
     ax.set_title(f"Popov: k = {result.k:g}, " + ("passed" if result.passed else "failed"))
-    ax.legend(fontsize="small")
+    ax.legend()
     return ax

@@ -28,6 +28,7 @@ _NAMES = {
     "general_form_from_continuous": "controllers",
     "Feedforward": "feedforward",
     "STYLE": "style",
+    "styled": "style",
     "use_style": "style",
     "cycloid": "trajectory",
     "DISK_PARTS": "ecp205",
@@ -173,7 +174,7 @@ if TYPE_CHECKING:  # pragma: no cover - for static analysers only
         SIGNAL_LABELS,
         signal_label,
     )
-    from ndclab.rig.style import STYLE, use_style  # noqa: F401
+    from ndclab.rig.style import STYLE, styled, use_style  # noqa: F401
     from ndclab.rig.trajectory import (  # noqa: F401
         KINDS,
         Trajectory,

@@ -11,6 +11,7 @@ from matplotlib.ticker import NullFormatter
 from numpy.typing import ArrayLike
 
 from ndclab.rig.signals import signal_label
+from ndclab.rig.style import styled
 from ndclab.validate import flag, real_array
 
 if TYPE_CHECKING:
@@ -65,6 +66,7 @@ def _values(run: Run, name: str, remove_dc_bias: bool) -> np.ndarray:
     return y - np.mean(y) if remove_dc_bias else y
 
 
+@styled
 def plot_time(
     run: Run,
     signals: str | Sequence[str] = ("reference", "enc1"),
@@ -133,6 +135,7 @@ def _sweep_frequency(run: Run, freq_hz: np.ndarray | None) -> np.ndarray:
     return traj.frequency_hz(run.t - t0)
 
 
+@styled
 def plot_sweep(
     run: Run,
     signals: str | Sequence[str] = "enc1",
@@ -211,6 +214,7 @@ def plot_sweep(
     return ax
 
 
+@styled
 def plot_trajectory(traj: Trajectory, ax: Axes | None = None, n: int | None = None) -> Axes:
     """Plot a trajectory's commanded position over its duration (plus 5 %) on `ax`.
 
@@ -268,6 +272,7 @@ def _siso_response(sys: Any, omega: np.ndarray | None) -> tuple[np.ndarray, np.n
     return np.asarray(resp.omega, dtype=float), np.asarray(resp.complex).reshape(-1)
 
 
+@styled
 def plot_bode(
     sys_or_list: control.LTI | Sequence[control.LTI],
     ax: Axes | Sequence[Axes] | None = None,
@@ -366,6 +371,7 @@ def _pole_sets(poles_list: Any) -> list[Any]:
     return items
 
 
+@styled
 def plot_poles_hz(
     poles_list: ArrayLike | control.LTI | Sequence[ArrayLike | control.LTI],
     ax: Axes | None = None,

@@ -14,6 +14,7 @@ import numpy as np
 from ndclab.rig import _ecp_export
 from ndclab.rig._ecp_export import check_path, parse_numbers
 from ndclab.rig.signals import SIGNAL_ALIASES, SIGNAL_LABELS
+from ndclab.rig.style import styled
 from ndclab.rig.trajectory import Trajectory
 from ndclab.validate import real_array
 
@@ -226,6 +227,7 @@ class Run:
             return self.enc(int(key[3]))
         return getattr(self, {"control": "control_v", "disturbance": "disturbance_v"}.get(key, key))
 
+    @styled
     def plot(
         self,
         ax: Axes | None = None,

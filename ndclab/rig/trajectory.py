@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ndclab.rig.style import styled
 from ndclab.rig.units import rad_to_counts
 from ndclab.validate import flag as _flag
 from ndclab.validate import nonnegative as _nonnegative
@@ -231,6 +232,7 @@ class Trajectory:
             "dwell_s": self.dwell_s, "width_s": self.width_s, "repetitions": self.repetitions,
         }
 
+    @styled
     def plot(self, ax: Axes | None = None) -> Axes:
         """Plot the commanded position against time on `ax` (created if None); return it.
 

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 from ndclab.course.coursemap import LABS
 from ndclab.course.repro import KINDS, STATUSES
+from ndclab.rig.style import styled
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -160,6 +161,7 @@ def status_per_lab(tables: dict[str, list[dict[str, str]]]) -> dict[str, Counter
     return {name: Counter(r["status"] for r in rows) for name, rows in tables.items()}
 
 
+@styled
 def plot_status_per_lab(tables: dict[str, list[dict[str, str]]], ax: Axes | None = None) -> Axes:
     """Draw one horizontal bar per lab, stacked by status, and return the Axes.
 
@@ -188,16 +190,15 @@ def plot_status_per_lab(tables: dict[str, list[dict[str, str]]], ax: Axes | None
         ax.barh(y, widths, left=left, color=color, label=status, height=0.7)
         for i, w in enumerate(widths):
             if w >= 3:
-                ax.text(left[i] + w / 2, i, str(w), ha="center", va="center", fontsize=9,
+                ax.text(left[i] + w / 2, i, str(w), ha="center", va="center",
                         color="white" if status != "approximate" else "black")
         left = [a + b for a, b in zip(left, widths, strict=True)]
-    ax.set_yticks(y, [f"Lab {n[3:5]}" for n in names], fontsize=10)
+    ax.set_yticks(y, [f"Lab {n[3:5]}" for n in names])
     ax.invert_yaxis()
-    ax.set_xlabel("rows of the reproduction table", fontsize=10)
-    ax.tick_params(axis="x", labelsize=10)
+    ax.set_xlabel("rows of the reproduction table")
     ax.set_xlim(0, max(left, default=1) * 1.02)
-    ax.legend(loc="lower right", fontsize=9, frameon=False)
-    ax.set_title("Status of every reproduced number, per lab", fontsize=11)
+    ax.legend(loc="lower right", frameon=False)
+    ax.set_title("Status of every reproduced number, per lab")
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
     return ax
