@@ -27,11 +27,11 @@ os.environ.setdefault("NDCLAB_PROGRESS", "0")
 ROOT = Path(__file__).resolve().parents[1]
 LIMS4 = [0.014, 0.012, 0.005, 0.003]  # O'Brien & O'Brien 2019 §6.7
 
-# The tests that execute notebooks in Jupyter kernels (15-70 s each; the rest of the suite
+# The tests that execute notebooks in Jupyter kernels (5-40 s each; the rest of the suite
 # takes about 30 s in all), longest first: run first, they are shared out between the xdist
 # workers, and the short tests fill in at the end instead of one worker finishing alone.
 KERNEL_TESTS = (
-    "tests/test_grading.py",  # one module fixture grades six submissions (~70 s)
+    "tests/test_grading.py",  # one module fixture grades six submissions (~40 s)
     "tests/test_grading_chain.py",
     "tests/test_exercises.py::test_labs_01_02_carry_the_identified_model_for_two_units",
     "tests/test_lab_writes_nothing.py",

@@ -19,7 +19,7 @@ from ndclab.course.edition import student_edition
 from ndclab.course.exercises import student_source
 
 # one xdist worker runs this module (`--dist loadgroup`): the module fixture `graded` (six
-# kernels, ~70 s) is then computed once, not once on each worker
+# kernels, ~40 s) is then computed once, not once on each worker
 pytestmark = pytest.mark.xdist_group("test_grading.graded")
 
 SETUP = "import numpy as np\nimport ndclab as ndl\n\nUNIT = None"
@@ -96,7 +96,9 @@ def _grade(tmp: Path) -> dict:
     (subs / "broken" / "02_fake.ipynb").write_text("{ this is not json")
     roster = {s: 7 for s in [*notebooks, "broken", "absent"]}
     key = grading.answer_key(labs)
-    rows = grading.grade_submissions(subs, roster, key, timeout_s=20, mem_mb=3072, cpu_s=120,
+    # a cell's time limit 10 s: the slowest cell of these submissions (the import) takes ~2 s,
+    # and the looping one burns a core until the limit
+    rows = grading.grade_submissions(subs, roster, key, timeout_s=10, mem_mb=3072, cpu_s=120,
                                      hide=[labs])
     out = tmp / "grades.csv"
     grading.write_grades(rows, out)
@@ -133,7 +135,7 @@ def test_broken_absent_looping_and_hungry_submissions_get_rows(graded):
     # a looping cell stops its notebook with a reason; a memory-hungry cell fails alone
     loops = _graded(rows, "loops")
     assert {r.verdict for r in loops} == {"missing"} and len(loops) == 2
-    assert all("longer than 20 s" in r.feedback for r in loops)
+    assert all("longer than 10 s" in r.feedback for r in loops)
     assert _verdicts(rows, "hungry") == {"2.1": "pass", "2.2": "pass"}
 
 
