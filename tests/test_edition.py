@@ -66,6 +66,20 @@ def test_instructor_edition_puts_exercise_code_in_a_dropdown_below_its_prompt():
     assert "mystnb" not in ex.metadata  # the argument is not modified
 
 
+def test_instructor_edition_takes_the_reproduction_cells_off_the_page():
+    nb = nbformat.v4.new_notebook()
+    tab = nbformat.v4.new_code_cell("print(tab.add('sec', 'quantity', 'Hz', 1.0, 1.0).line())")
+    tab.metadata["tags"] = ["repro"]
+    plain = nbformat.v4.new_code_cell("x = 1")
+    nb.cells = [plain, tab]
+    out = instructor_edition(nb)
+    # still in the notebook (a downloaded edition runs), but off the rendered lab page
+    assert [c.source for c in out.cells] == [plain.source, tab.source]
+    assert out.cells[1].metadata["tags"] == ["repro", "remove-cell"]
+    assert "tags" not in out.cells[0].metadata or out.cells[0].metadata["tags"] == []
+    assert nb.cells[1].metadata["tags"] == ["repro"]  # the argument is not modified
+
+
 def test_write_edition_rejects_unknown_edition(tmp_path):
     with pytest.raises(ValueError, match="edition='teacher'"):
         write_edition(tmp_path, tmp_path / "out", "teacher")

@@ -105,9 +105,11 @@ def _hide_cell(cell, show: str) -> None:
 def instructor_edition(nb: NotebookNode) -> NotebookNode:
     """Return a copy of ``nb`` with each solution shown in a closed dropdown.
 
-    Markdown solutions are wrapped in a ``dropdown`` admonition. Code solutions, and exercise
-    cells (whose code between ``### BEGIN SOLUTION`` and ``### END SOLUTION`` is the worked
-    answer and whose outputs are its numbers), get the MyST-NB tag ``hide-cell``: their input
+    Reproduction-table cells (tag ``repro``) get ``remove-cell``: their rows are on the lab's
+    reproduction page. Markdown solutions are wrapped in a ``dropdown`` admonition. Code
+    solutions, and exercise cells (whose code between ``### BEGIN SOLUTION`` and
+    ``### END SOLUTION`` is the worked answer and whose outputs are its numbers), get the
+    MyST-NB tag ``hide-cell``: their input
     **and every output** (printed text, figures, the check's verdict) sit in one closed
     dropdown. An exercise's prompt stays visible, as a markdown cell tagged
     ``exercise-prompt`` just before the dropdown. The argument is not modified, and a
@@ -157,6 +159,10 @@ def instructor_edition(nb: NotebookNode) -> NotebookNode:
             cells.append(_exercise_prompt(cell))
             _hide_cell(cell, f"Exercise {parse_exercise(cell.source).id}: worked solution "
                              "and check")
+        elif "repro" in _tags(cell) and "remove-cell" not in _tags(cell):
+            # bookkeeping: the rows are on the lab's reproduction page, not on the lab page
+            # (the cell stays in the notebook, so a downloaded edition still runs)
+            cell.metadata["tags"] = _tags(cell) + ["remove-cell"]
         cells.append(cell)
     out.cells = cells
     out.metadata.setdefault("ndclab", {})["edition"] = "instructor"

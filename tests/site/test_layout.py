@@ -46,8 +46,14 @@ _LAYOUT = """
                 natural: parseFloat(i.getAttribute('width')) || i.naturalWidth,  // 2x PNGs
                 drawn: Math.round(i.getBoundingClientRect().width),
                 column: Math.round(i.parentElement.getBoundingClientRect().width)}));
+  // a lab's code cell or printed output (written to 88 columns) that scrolls sideways
+  const code = [...main.querySelectorAll('div.cell pre')]
+    .filter(p => p.scrollWidth > p.clientWidth + 1)
+    .map(p => ({cols: Math.max(...p.textContent.split('\\n').map(l => l.length)),
+                text: p.textContent.trim().slice(0, 60)}));
   return {pageOverflow: document.documentElement.scrollWidth - vw,
-          column: [Math.round(col.left), Math.round(col.right)], out: out, images: shrunk};
+          column: [Math.round(col.left), Math.round(col.right)], out: out, images: shrunk,
+          code: code};
 })()
 """
 
@@ -66,6 +72,9 @@ def layout_problems(rep: dict, width: int) -> list[str]:
         problems += [f"figure {i['src']} drawn {i['drawn']} px wide, natural {i['natural']} px"
                      for i in rep["images"]
                      if i["drawn"] + 1 < min(i["natural"], i["column"])]
+        # 88 columns of code must show whole on a laptop (book/_static/ndclab.css)
+        problems += [f"a code cell of {c['cols']} columns scrolls sideways: {c['text']!r}"
+                     for c in rep.get("code", []) if c["cols"] <= 88]
     return problems
 
 
@@ -81,7 +90,8 @@ def test_page_fits_its_column(browser, base_url, page, width):
 
 def test_layout_checks_catch_faults(browser, tmp_path):
     """A long unbreakable inline code sticks out at 400 px; the same in a scrolling pre does
-    not; an image squeezed to 100 px at 1280 px is caught."""
+    not; an image squeezed to 100 px at 1280 px is caught; so is a lab code cell of 88
+    columns that scrolls in its box."""
     from PIL import Image
 
     Image.new("RGB", (500, 50), "white").save(tmp_path / "fig.png")
@@ -90,6 +100,7 @@ def test_layout_checks_catch_faults(browser, tmp_path):
         '</head><body><main id="main-content" style="width: 360px; margin: 0 20px">'
         '<p><code>' + "x" * 120 + '</code></p>'
         '<pre style="overflow-x: auto">' + "y" * 120 + '</pre>'
+        '<div class="cell"><pre style="overflow-x: auto">' + "z" * 88 + '</pre></div>'
         '<img src="fig.png" style="width: 100px"></main></body></html>')
     server = serve(tmp_path)
     try:
@@ -104,4 +115,5 @@ def test_layout_checks_catch_faults(browser, tmp_path):
     assert any("code" in p and "x" * 20 in p for p in problems), problems
     assert not any("y" * 20 in p for p in problems), problems
     assert any("fig.png drawn 100 px" in p for p in problems), problems
-    assert any("scrolls sideways" in p for p in problems), problems
+    assert any("scrolls sideways" in p and "the page" in p for p in problems), problems
+    assert any("code cell of 88 columns" in p and "z" * 20 in p for p in problems), problems
