@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from ndclab.linear.analysis import (
+    Margins,
     closed_loop_poles,
     closed_loop_response,
     compare_loops,
@@ -496,3 +497,13 @@ def test_delay_margin_is_zero_for_an_unstable_loop():
     L = control.tf([1000, 2000], np.polymul([1, 0.7, 0], [1, 0.5, 260]))
     m = loop_margins(L)
     assert m.closed_loop_stable is False and m.delay_margin_s == 0.0
+
+
+def test_margins_split_into_upper_and_lower():
+    # a loop stable between two gains: -20 log|L| at its three -180 deg crossings
+    m = Margins(-9.3, 55.0, 2.0, 1.0, all_gm_db=(-20.0, -9.3, 28.8, 35.0))
+    assert (m.upper_gm_db, m.lower_gm_db) == (28.8, -9.3)
+    only_up = Margins(12.0, 60.0, 3.0, 1.0, all_gm_db=(12.0,))
+    assert (only_up.upper_gm_db, only_up.lower_gm_db) == (12.0, -math.inf)
+    none = Margins(math.inf, 60.0, math.nan, 1.0)
+    assert (none.upper_gm_db, none.lower_gm_db) == (math.inf, -math.inf)

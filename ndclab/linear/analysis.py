@@ -81,6 +81,34 @@ class Margins:
     all_gain_crossovers_hz: tuple = ()
     delay_margin_s: float = math.inf
 
+    @property
+    def upper_gm_db(self) -> float:
+        """The upper gain margin (dB, > 0): the smallest positive entry of `all_gm_db`.
+
+        ``inf`` when no -180 deg crossing allows a gain increase. With `lower_gm_db` it
+        splits the margins of a loop that is stable between two gains.
+
+        Examples
+        --------
+        >>> Margins(-9.3, 55.0, 2.0, 1.0, all_gm_db=(-9.3, 28.8, 35.0)).upper_gm_db
+        28.8
+        """
+        return min((g for g in self.all_gm_db if g > 0), default=math.inf)
+
+    @property
+    def lower_gm_db(self) -> float:
+        """The lower (gain-reduction) margin (dB, < 0, the course's sign).
+
+        The negative entry of `all_gm_db` closest to 0 dB; ``-inf`` when the gain may fall
+        to zero.
+
+        Examples
+        --------
+        >>> Margins(-9.3, 55.0, 2.0, 1.0, all_gm_db=(-20.0, -9.3, 28.8)).lower_gm_db
+        -9.3
+        """
+        return max((g for g in self.all_gm_db if g < 0), default=-math.inf)
+
 
 def loop_margins(L: control.LTI) -> Margins:
     """Compute the gain and phase margins of `L` with ``control.stability_margins``.

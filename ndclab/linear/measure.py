@@ -204,9 +204,10 @@ def describe_step(run: Run, amplitude: float, *, effort_limit_v: float = 10.0,
     late = run.t > run.t[-1] - last_s
     sat = np.mean(np.abs(run.control_v) >= effort_limit_v - 1e-9)
     abort = f"aborted at {run.abort.time_s:.3f} s ({run.abort.limit})" if run.aborted else "ran"
-    return (f"{amplitude:6.0f} counts: {abort}, saturated {100 * sat:4.1f} % of the time,\n"
-            f"{'':15s}largest twist {twist:5.0f} counts, last {last_s:g} s peak-to-peak "
-            f"{np.ptp(run.enc(encoder)[late]):6.0f}")
+    head = f"{amplitude:6.0f} counts: "
+    return (f"{head}{abort}, saturated {100 * sat:4.1f} % of the time,\n"
+            f"{'':{len(head)}s}largest twist {twist:5.0f} counts, last {last_s:g} s "
+            f"peak-to-peak {np.ptp(run.enc(encoder)[late]):6.0f}")
 
 
 @dataclass(frozen=True)
