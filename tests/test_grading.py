@@ -177,3 +177,26 @@ def test_roster(tmp_path):
     p.write_text("student,unit\nada,1\nada,2\n")
     with pytest.raises(ValueError, match="twice"):
         grading.read_roster(p)
+
+
+@pytest.mark.parametrize("failures", [1, grading.KERNEL_START_ATTEMPTS])
+def test_a_kernel_that_dies_before_its_first_cell_is_started_again(monkeypatch, failures):
+    """A sandboxed kernel that never started (its TCP port taken by another kernel) ran no
+    cell: the submission runs again in a new kernel, up to KERNEL_START_ATTEMPTS times."""
+    import nbclient
+
+    real, calls = nbclient.NotebookClient.execute, []
+
+    def execute(self, **kwargs):
+        calls.append(1)
+        if len(calls) <= failures:
+            raise RuntimeError("Kernel died before replying to kernel_info")
+        return real(self, **kwargs)
+
+    monkeypatch.setattr(nbclient.NotebookClient, "execute", execute)
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("UNIT = None\nx = 1")])
+    captured, problem = grading.run_submission(nb, None, [], timeout_s=30)
+    if failures < grading.KERNEL_START_ATTEMPTS:
+        assert problem == "" and len(calls) == failures + 1 and captured == {}
+    else:
+        assert "Kernel died" in problem and len(calls) == grading.KERNEL_START_ATTEMPTS

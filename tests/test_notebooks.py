@@ -162,3 +162,24 @@ def test_no_lab_shrinks_the_course_fonts(notebook):
     small = [f"code cell {i}: {m.group(0)}" for i, cell in enumerate(_code_cells(nb))
              for m in SMALL_FONT.finditer(cell.source)]
     assert not small, f"{path.name} sets fonts below the course style's 11 pt: {small[:10]}"
+
+
+def test_nbval_kernel_start_is_retried_after_a_port_race():
+    from conftest import KERNEL_START_ATTEMPTS, _start_kernel_with_retry
+
+    calls = []
+
+    def flaky(fail_times):
+        def start(**kwargs):
+            calls.append(kwargs)
+            if len(calls) <= fail_times:
+                raise RuntimeError("Kernel died before replying to kernel_info")
+            return "km", "kc"
+        return start
+
+    assert _start_kernel_with_retry(flaky(KERNEL_START_ATTEMPTS - 1))(cwd="labs") == ("km", "kc")
+    assert len(calls) == KERNEL_START_ATTEMPTS and calls[-1] == {"cwd": "labs"}
+    calls.clear()
+    with pytest.raises(RuntimeError, match="kernel_info"):
+        _start_kernel_with_retry(flaky(KERNEL_START_ATTEMPTS))()
+    assert len(calls) == KERNEL_START_ATTEMPTS

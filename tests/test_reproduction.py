@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from ndclab.course.build import seedcheck
+from ndclab.course.build import differences, seedcheck
+from ndclab.course.build.repro_report import load_tables
 from ndclab.course.coursemap import LABS as COURSE_LABS
 from ndclab.course.repro import COLUMNS, KINDS, STATUSES, ReproTable, classify
 
@@ -103,7 +104,8 @@ def test_readme_summary_is_up_to_date():
     from ndclab.course.build.repro_report import load_tables, readme_block
 
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    expected = readme_block(load_tables(ROOT / "data" / "reproduction"))
+    folder = ROOT / "data" / "reproduction"
+    expected = readme_block(load_tables(folder), differences.load(folder / differences.FILE))
     assert expected in readme, "README reproduction summary is stale: run `make notebooks`"
 
 
@@ -177,3 +179,54 @@ def test_printed_numbers_are_in_the_source_at_their_section(path):
         if not ok:
             bad.append(f"{r['section']}: {r['quantity']} = {r['source_value']}")
     assert not bad, f"{path.name}: printed values not found in the source:\n" + "\n".join(bad)
+
+
+def test_every_differing_printed_number_has_its_cause():
+    """data/reproduction/differences.csv gives each differing printed number a cause, and
+    each `source-inconsistent` entry two readings of the source that really disagree."""
+    folder = ROOT / "data" / "reproduction"
+    problems = differences.check(load_tables(folder), differences.load(folder / differences.FILE))
+    assert not problems, "\n".join(problems)
+
+
+def _differing(quantity="wn", section="§6.1i"):
+    return {"section": section, "quantity": quantity, "kind": "printed",
+            "status": "differs-explained"}
+
+
+def _entry(quantity="wn", cause="source-inconsistent", says="12", also="10", evidence="why"):
+    return {"table": "lab01", "section": "§6.1i", "quantity": quantity, "cause": cause,
+            "source_says": says, "source_also_says": also, "evidence": evidence}
+
+
+def test_differences_check_finds_each_kind_of_problem():
+    tables = {"lab01": [_differing(), _differing("zeta"),
+                        dict(_differing("k"), status="reproduced")]}
+    assert differences.check(tables, [_entry(), _entry("zeta", "model", "", "")]) == []
+    cases = {
+        "not in differences.csv": [_entry()],
+        "2 entries": [_entry(), _entry(), _entry("zeta", "model", "", "")],
+        "no printed differs-explained row": [_entry(), _entry("zeta", "model", "", ""),
+                                             _entry("k", "model", "", "")],
+        "not in ('source": [_entry(), _entry("zeta", "typo", "", "")],
+        "no evidence": [_entry(evidence=" "), _entry("zeta", "model", "", "")],
+        "no contradiction": [_entry(also="12.4"), _entry("zeta", "model", "", "")],
+        "only a source-inconsistent entry": [_entry(), _entry("zeta", "hardware", "1", "2")],
+        "may hold only numbers": [_entry(also="k1/2"), _entry("zeta", "model", "", "")],
+    }
+    for expected, rows in cases.items():
+        problems = differences.check(tables, rows)
+        assert any(expected in p for p in problems), (expected, problems)
+
+
+@pytest.mark.parametrize("expression", ["", "x + 1", "__import__('os')", "2**3", "1 +", "True"])
+def test_differences_evaluate_refuses_anything_but_arithmetic(expression):
+    with pytest.raises(ValueError, match="expression"):
+        differences.evaluate(expression)
+
+
+def test_differences_load_checks_the_header(tmp_path):
+    path = tmp_path / "differences.csv"
+    path.write_text("table,section\nlab01,x\n", encoding="utf-8")
+    with pytest.raises(ValueError, match="columns"):
+        differences.load(path)

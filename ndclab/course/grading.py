@@ -35,6 +35,9 @@ __all__ = ["GradeRow", "MARK", "answer_key", "check_values", "export_answers",
            "write_grades"]
 
 MARK = "NDCLAB-ANSWERS"
+#: Attempts at starting the sandboxed kernel: one that died before its first cell ran nothing
+#: (another kernel starting at the same moment can take the TCP port it was given).
+KERNEL_START_ATTEMPTS = 3
 _LAB_FILE = re.compile(r"^(?P<lab>\d\d)_[\w-]+\.ipynb$")
 
 
@@ -342,17 +345,28 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
         client = NotebookClient(nb, km=km, timeout=timeout_s, allow_errors=True, iopub_timeout=60,
                                 kernel_name="ndclab-sandbox",
                                 resources={"metadata": {"path": str(work)}})
-        try:
-            client.execute(env=env)
-        except DeadKernelError:
-            problem = "the kernel died (memory or CPU limit reached?)"
-        except CellTimeoutError:
-            problem = f"a cell ran longer than {timeout_s} s; execution stopped there"
-        except Exception as exc:  # noqa: BLE001 - never let one submission stop the run
-            problem = f"execution stopped: {type(exc).__name__}: {exc}"[:300]
-        finally:
-            if km.has_kernel:
-                run_sync(km.shutdown_kernel)(now=True)
+        for attempt in range(1, KERNEL_START_ATTEMPTS + 1):
+            started = False
+            try:
+                client.execute(env=env)
+            except DeadKernelError:
+                started, problem = True, "the kernel died (memory or CPU limit reached?)"
+            except CellTimeoutError:
+                started = True
+                problem = f"a cell ran longer than {timeout_s} s; execution stopped there"
+            except Exception as exc:  # noqa: BLE001 - never let one submission stop the run
+                problem = f"execution stopped: {type(exc).__name__}: {exc}"[:300]
+                # a kernel that died before its first cell (a TCP port taken by another
+                # kernel starting at the same moment) ran nothing: start it again
+                started = any(c.get("execution_count") for c in nb.cells
+                              if c.cell_type == "code")
+            else:
+                started, problem = True, ""
+            finally:
+                if km.has_kernel:
+                    run_sync(km.shutdown_kernel)(now=True)
+            if started or attempt == KERNEL_START_ATTEMPTS:
+                break
     captured: dict[str, dict] = {}
     for cell in nb.cells:
         if "ndclab_capture" not in cell.metadata:

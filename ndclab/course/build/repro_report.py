@@ -13,6 +13,7 @@ from collections import Counter
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ndclab.course.build import differences as diffs
 from ndclab.course.coursemap import LABS
 from ndclab.course.repro import KINDS, STATUSES
 from ndclab.rig.style import styled
@@ -269,7 +270,16 @@ def lab_report_markdown(name: str, rows: list[dict[str, str]]) -> str:
     return "\n".join(lines)
 
 
-def summary_markdown(tables: dict[str, list[dict[str, str]]], chart: str | None = CHART) -> str:
+def _why_lines(tables: dict[str, list[dict[str, str]]],
+               differences: list[dict[str, str]] | None) -> list[str]:
+    if not differences:
+        return []
+    ecp = {name for name in tables if _source(name) == SOURCES[0]}
+    return [diffs.counts_line(differences, tables, ecp)]
+
+
+def summary_markdown(tables: dict[str, list[dict[str, str]]], chart: str | None = CHART,
+                     differences: list[dict[str, str]] | None = None) -> str:
     """Return the summary page: counts by source and kind, the chart, one line per lab.
 
     The headline sentences and the counts table are those of :func:`readme_block` (the same
@@ -283,6 +293,10 @@ def summary_markdown(tables: dict[str, list[dict[str, str]]], chart: str | None 
     chart : str or None
         File name of the status chart next to the page (:func:`plot_status_per_lab`);
         None leaves it out.
+    differences : list of dict or None
+        The causes of the differing printed numbers
+        (:func:`ndclab.course.build.differences.load`); None leaves their line and section
+        out.
 
     Returns
     -------
@@ -291,7 +305,8 @@ def summary_markdown(tables: dict[str, list[dict[str, str]]], chart: str | None 
     """
     counts = summary_counts(tables)
     lines = ["# Reproduction report", "", _INTRO + " Each lab has a page with all of its rows.",
-             "", *headline(counts), "", "```{container} repro-counts", "",
+             "", *headline(counts), *_why_lines(tables, differences), "",
+             "```{container} repro-counts", "",
              *_counts_table(counts), "```", "",
              "## Status per lab", ""]
     if chart:
@@ -305,10 +320,13 @@ def summary_markdown(tables: dict[str, list[dict[str, str]]], chart: str | None 
         lines.append(f"| [{lab_title(name)}]({LAB_PAGES}/{name}.md) | {sum(c.values())} | "
                      + " | ".join(str(c[s]) for s in STATUSES) + " |")
     lines += ["```", ""]
+    if differences:
+        lines += diffs.markdown(differences)
     return "\n".join(lines)
 
 
-def write_report_pages(course_dir: Path, tables: dict[str, list[dict[str, str]]]) -> list[Path]:
+def write_report_pages(course_dir: Path, tables: dict[str, list[dict[str, str]]],
+                       differences: list[dict[str, str]] | None = None) -> list[Path]:
     """Write the summary page, its chart and one page per lab into the book's ``course/``.
 
     ``course/reproduction.md``, ``course/reproduction_status.png`` (drawn at 200 dpi: sharp
@@ -321,6 +339,8 @@ def write_report_pages(course_dir: Path, tables: dict[str, list[dict[str, str]]]
         The book's ``course`` folder.
     tables : dict of str to list of dict
         ``{"labNN": rows}`` as :func:`load_tables` reads them.
+    differences : list of dict or None
+        The causes of the differing printed numbers, for the summary page.
 
     Returns
     -------
@@ -343,7 +363,7 @@ def write_report_pages(course_dir: Path, tables: dict[str, list[dict[str, str]]]
     fig.savefig(course_dir / CHART, dpi=200)
     plt.close(fig)
     summary = course_dir / "reproduction.md"
-    summary.write_text(summary_markdown(tables), encoding="utf-8")
+    summary.write_text(summary_markdown(tables, differences=differences), encoding="utf-8")
     written = [summary, course_dir / CHART]
     for name, rows in tables.items():
         page = pages / f"{name}.md"
@@ -356,7 +376,8 @@ README_START = "<!-- reproduction-summary:start -->"
 README_END = "<!-- reproduction-summary:end -->"
 
 
-def readme_block(tables: dict[str, list[dict[str, str]]]) -> str:
+def readme_block(tables: dict[str, list[dict[str, str]]],
+                 differences: list[dict[str, str]] | None = None) -> str:
     """Return the README's summary: counts by status for the manual and the paper.
 
     Parameters
@@ -364,6 +385,8 @@ def readme_block(tables: dict[str, list[dict[str, str]]]) -> str:
     tables : dict of str to list of dict
         ``{"labNN": rows}`` as :func:`load_tables` reads them, each row a CSV record keyed
         by :data:`ndclab.course.repro.COLUMNS`.
+    differences : list of dict or None
+        The causes of the differing printed numbers; None leaves their line out.
 
     Returns
     -------
@@ -377,11 +400,13 @@ def readme_block(tables: dict[str, list[dict[str, str]]]) -> str:
              "the book's *Reproduction report*). Only `printed` rows are numbers of the "
              "sources; `derived` rows evaluate the source's formulas on its numbers, `claim` "
              "rows test its qualitative statements:", ""]
-    lines += headline(counts) + [""] + _counts_table(counts) + ["", README_END]
+    lines += (headline(counts) + _why_lines(tables, differences) + [""]
+              + _counts_table(counts) + ["", README_END])
     return "\n".join(lines)
 
 
-def update_readme(readme: Path, tables: dict[str, list[dict[str, str]]]) -> bool:
+def update_readme(readme: Path, tables: dict[str, list[dict[str, str]]],
+                  differences: list[dict[str, str]] | None = None) -> bool:
     """Rewrite the summary block of ``readme`` in place; return True if it changed.
 
     Parameters
@@ -391,6 +416,8 @@ def update_readme(readme: Path, tables: dict[str, list[dict[str, str]]]) -> bool
     tables : dict of str to list of dict
         ``{"labNN": rows}`` as :func:`load_tables` reads them, each row a CSV record keyed
         by :data:`ndclab.course.repro.COLUMNS`.
+    differences : list of dict or None
+        The causes of the differing printed numbers.
 
     Returns
     -------
@@ -407,7 +434,7 @@ def update_readme(readme: Path, tables: dict[str, list[dict[str, str]]]) -> bool
         raise ValueError(f"{readme} has no {README_START} ... {README_END} block")
     head, rest = text.split(README_START, 1)
     _, tail = rest.split(README_END, 1)
-    new = head + readme_block(tables) + tail
+    new = head + readme_block(tables, differences) + tail
     changed = new != text
     if changed:
         readme.write_text(new, encoding="utf-8")
@@ -437,7 +464,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--readme", type=Path, required=True)
     args = parser.parse_args(argv)
-    changed = update_readme(args.readme, load_tables(reproduction_dir()))
+    folder = reproduction_dir()
+    changed = update_readme(args.readme, load_tables(folder), diffs.load(folder / diffs.FILE))
     print(f"{args.readme}: reproduction summary {'updated' if changed else 'unchanged'}")
     return 0
 

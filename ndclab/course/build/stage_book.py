@@ -10,6 +10,7 @@ from pathlib import Path
 
 import nbformat
 
+from ndclab.course.build import differences
 from ndclab.course.build.coverage import coverage_markdown, load_coverage
 from ndclab.course.build.repro_report import LAB_PAGES, load_tables, write_report_pages
 from ndclab.course.calibration import calibration_markdown
@@ -111,7 +112,8 @@ def main(argv: list[str] | None = None) -> int:
     course = args.dst.parent / "course"
     _write_course_map(course)
     tables = load_tables(reproduction_dir())
-    pages = write_report_pages(course, tables)
+    pages = write_report_pages(course, tables,
+                               differences.load(reproduction_dir() / differences.FILE))
     linked = link_lab_reports(args.dst, tables)
     print(f"wrote {pages[0]} and {len(pages) - 2} lab report pages in {course / LAB_PAGES} "
           f"(linked from {len(linked)} labs)")
