@@ -91,3 +91,34 @@ def test_the_data_table_has_the_studys_rows(rows):
     page = calibration.calibration_markdown(stored)
     n_models = len({r["model"] for r in stored})  # one table (header, rule) per model
     assert page.startswith("# Calibration") and page.count("\n|") == len(stored) + 2 * n_models
+
+
+def test_a_stiff_belt_gives_the_rigs_own_loops():
+    """Oracle: with a negligible, stiff belt the state-space chain gives the polynomial
+    model's §6.5i margin (calibration._gm_db, built from design.rate_feedback_notch) and the
+    plain Plant #1 PD loop's delay margin."""
+    import control
+
+    from ndclab.linear import design
+    from ndclab.linear.analysis import loop_margins
+    from ndclab.rig import ecp205
+    from ndclab.rig.hardware import Imperfections
+
+    lag = Imperfections().amp_lag_s
+    ev = calibration.belt_compliance(1e-4, 3000.0, 0.1)
+    assert ev["gm_db"] == pytest.approx(calibration._gm_db(lag), abs=0.02)
+    p1 = ecp205.manual_plant(1)
+    g = design.pd_gains(10.0, 1.0, p1.J1, p1.khw)
+    plain = control.tf([g.kd * p1.khw, g.kp * p1.khw], np.polymul([p1.J1, p1.c1, 0.0],
+                                                                  [lag, 1.0]))
+    assert ev["pd10_stable"] == 1.0
+    assert ev["pd10_delay_margin_s"] == pytest.approx(loop_margins(plain).delay_margin_s,
+                                                      rel=2e-3)
+
+
+def test_every_belt_that_explains_14_db_breaks_the_10_hz_pd_loop():
+    row = calibration.belt_row()
+    assert row["rig"] == "0" and row["manual"] == "1"
+    assert " 0 give" not in row["parameters"]  # some belts do give 14 dB
+    soft = calibration.belt_compliance(0.1, 5.24, 0.3)  # one of them
+    assert abs(soft["gm_db"] - 14.0) < 1.4 and soft["pd10_stable"] == 0.0

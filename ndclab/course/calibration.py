@@ -33,7 +33,8 @@ from ndclab.rig.hardware import Imperfections, SafetyLimits
 from ndclab.rig.trajectory import step, sweep
 
 __all__ = ["DriveModel", "Observation", "OBSERVATIONS", "calibration_markdown", "drive_models",
-           "lag_for_gain_margin", "parts_rows", "study", "write_csv"]
+           "lag_for_gain_margin", "parts_rows", "study", "write_csv", "BELT_GRID",
+           "belt_compliance", "belt_row"]
 
 _U_MAX_V = 32767 * ecp205.KC  # largest DAC output (V)
 _PD_2HZ = PID(kp=0.10, kd=0.016, derivative="forward")  # §6.8i: the §6.2i 2 Hz critical PD
@@ -319,6 +320,135 @@ def lag_for_gain_margin(target_db: float = 14.0) -> dict[str, float]:
             "pd10_stable": float(radius < 1.0)}
 
 
+def _belt_plant(params: ecp205.PlantParams, ratio: float, belt_hz: float,
+                belt_zeta: float, output: int):
+    """``theta_output / u`` of Plant #1 or #2 with disk 1 split by a compliant belt.
+
+    The drive turns a motor-side inertia ``ratio J1`` that a belt (mode `belt_hz` on the two
+    inertias, damping ratio `belt_zeta`) couples to the rest of disk 1, ``(1 - ratio) J1``,
+    so the rigid body and the §6.1i identification are unchanged. States: the angles, then
+    the rates, of motor side, disk 1 (encoder 1) and disk 2; `output` 1 or 2.
+    """
+    import control
+
+    jm, jd = ratio * params.J1, (1.0 - ratio) * params.J1
+    mu = jm * jd / (jm + jd)
+    kb = (2 * np.pi * belt_hz) ** 2 * mu
+    js, ks, cs = [jm, jd], [kb], [2 * belt_zeta * np.sqrt(kb * mu)]
+    ground = [0.0, params.c1]
+    if params.n_disks == 2:
+        js, ks, cs, ground = js + [params.J2], ks + [params.k1], cs + [0.0], ground + [params.c2]
+    n = len(js)
+    K, C = np.zeros((n, n)), np.diag(ground)
+    for i, (k, c) in enumerate(zip(ks, cs, strict=True)):
+        link = np.zeros((n, n))
+        link[i:i + 2, i:i + 2] = [[1.0, -1.0], [-1.0, 1.0]]
+        K, C = K + k * link, C + c * link
+    minv = np.diag(1.0 / np.array(js))
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ K, -minv @ C]])
+    B = np.zeros((2 * n, 1))
+    B[n, 0] = params.khw / jm
+    Cout = np.zeros((1, 2 * n))
+    Cout[0, output] = 1.0
+    lag = control.tf([1.0], [Imperfections().amp_lag_s, 1.0])
+    return control.ss2tf(control.ss(A, B, Cout, 0.0)) * lag
+
+
+def belt_compliance(ratio: float, belt_hz: float, belt_zeta: float) -> dict[str, float]:
+    """Return §6.5i's gain margin and §6.8i's 10 Hz PD loop with a compliant drive belt.
+
+    The manual ties its damping to "pulley tension and belt dynamics"; a belt between the
+    motor and disk 1 adds a mode above the control band. This evaluates one belt on the two
+    observations a lag had to reconcile: the gain margin of §6.5i's outer loop (the A.2i
+    design, with the rig's 1 ms amplifier lag) and the stability of §6.8i's 10 Hz critically
+    damped PD on Plant #1, in continuous time (a loop unstable there is unstable sampled).
+
+    Parameters
+    ----------
+    ratio : float
+        Motor-side share of disk 1's inertia, in (0, 1).
+    belt_hz : float
+        Belt mode (Hz), > 0.
+    belt_zeta : float
+        Its damping ratio, >= 0.
+
+    Returns
+    -------
+    dict
+        ``gm_db`` of §6.5i's loop, ``pd10_stable`` (1.0 or 0.0) and ``pd10_delay_margin_s``
+        (0.0 when unstable).
+
+    Examples
+    --------
+    >>> ev = belt_compliance(0.001, 1000.0, 0.1)  # a stiff belt: the rig's own loops
+    >>> round(ev["gm_db"], 1), ev["pd10_stable"], round(1e3 * ev["pd10_delay_margin_s"], 1)
+    (21.1, 1.0, 9.4)
+    """
+    import control
+
+    validate.real(ratio, "ratio", ">0")
+    if ratio >= 1.0:
+        raise ValueError(f"{ratio=} must be < 1 (a share of disk 1's inertia)")
+    validate.real(belt_hz, "belt_hz", ">0")
+    validate.real(belt_zeta, "belt_zeta", ">=0")
+    p2, p1 = ecp205.manual_plant(2), ecp205.manual_plant(1)
+    d = design.rate_feedback_notch(p2)
+    g1, g2 = (_belt_plant(p2, ratio, belt_hz, belt_zeta, k) for k in (1, 2))
+    s = control.tf("s")
+    outer = (d.kd * s + d.kp) * control.tf(d.Nn, d.Dn) * g2 / (1 + d.Kv * s * g1)
+    gm = loop_margins(control.minreal(outer, verbose=False)).gm_db
+    g = design.pd_gains(10.0, 1.0, p1.J1, p1.khw)
+    pd = control.minreal((g.kd * s + g.kp) * _belt_plant(p1, ratio, belt_hz, belt_zeta, 1),
+                         verbose=False)
+    stable = bool(np.all(control.poles(control.feedback(pd, 1)).real < 0))
+    dm = loop_margins(pd).delay_margin_s if stable else 0.0
+    return {"gm_db": float(gm), "pd10_stable": float(stable), "pd10_delay_margin_s": float(dm)}
+
+
+#: The belts tried: motor-side shares, belt modes (Hz) and damping ratios (510 in all).
+BELT_GRID = ((0.05, 0.1, 0.2, 0.3, 0.5), tuple(np.geomspace(3.0, 300.0, 34)),
+             (0.02, 0.1, 0.3))
+
+
+def belt_row(target_db: float = 14.0, rtol: float = 0.1) -> dict[str, str]:
+    """Return the belt hypothesis, tested on §6.8i's 10 Hz PD loop.
+
+    The belts of :data:`BELT_GRID` that give §6.5i's 14 dB (within `rtol`) are the
+    calibrated ones; the prediction is whether any keeps the 10 Hz PD loop stable.
+
+    Parameters
+    ----------
+    target_db : float
+        The measured gain margin (dB).
+    rtol : float
+        Relative tolerance on it.
+
+    Returns
+    -------
+    dict
+        One row like :func:`study`'s; ``rig`` is 1 if any such belt keeps the 10 Hz PD loop
+        stable.
+    """
+    validate.real(target_db, "target_db", ">0")
+    validate.real(rtol, "rtol", ">0")
+    hits = []
+    for ratio in BELT_GRID[0]:
+        for hz in BELT_GRID[1]:
+            for zeta in BELT_GRID[2]:
+                ev = belt_compliance(ratio, float(hz), zeta)
+                if abs(ev["gm_db"] - target_db) <= rtol * target_db:
+                    hits.append(ev)
+    n = int(np.prod([len(g) for g in BELT_GRID]))
+    stable = float(any(ev["pd10_stable"] for ev in hits))
+    return _row("belt compliance", "motor-side inertia on a compliant belt to disk 1 (the "
+                "manual names 'pulley tension and belt dynamics')",
+                f"grid of {n}: share 0.05-0.5, mode 3-300 Hz, zeta 0.02-0.3; {len(hits)} give "
+                f"{target_db:g} dB within {rtol:.0%}", f"§6.5i gain margin {target_db:g} dB",
+                "predicted", "§6.8i Step 3",
+                "10 Hz PD on Plant #1 stable (continuous) with such a belt (1 = yes)", "",
+                1.0, stable)
+
+
 def _row(model, mechanism, parameters, calibrated_on, role, where, quantity, unit, manual,
          rig):
     rel = "" if not np.isfinite(rig) else f"{(rig - manual) / abs(manual):+.3f}"
@@ -411,7 +541,8 @@ def calibration_markdown(rows: list[dict[str, str]]) -> str:
         "LQR sweep limit and the limit-cycle onset to one 500-count increment but not the "
         "saturated 16,000-count step; a limit fitted to that step (or back-EMF) predicts "
         "the pole-placement sweep but breaks the LQR sweep or the limit cycle. The "
-        "lag that would explain §6.5i's 14 dB makes §6.8i's 10 Hz PD loop unstable. The "
+        "lag that would explain §6.5i's 14 dB makes §6.8i's 10 Hz PD loop unstable, and so "
+        "does every compliant drive belt tried that gives 14 dB. The "
         "rig's default drive is the ±5 V current limit, the one model calibrated on a "
         "statement about the drive itself and the one with the most predictions right "
         "(`Imperfections(drive_torque_limit_nm=None)` restores the linear A.1i drive).", "",
@@ -436,7 +567,7 @@ def calibration_markdown(rows: list[dict[str, str]]) -> str:
 
 if __name__ == "__main__":  # pragma: no cover - the data file's generator
     out = Path(__file__).resolve().parents[2] / "data" / "calibration.csv"
-    table = parts_rows() + study() + [lag_row()]
+    table = parts_rows() + study() + [lag_row(), belt_row()]
     write_csv(table, out)
     for row in table:
         print(f"{row['model']:34s} {row['role']:10s} {row['quantity']:44s} "
