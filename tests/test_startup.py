@@ -41,6 +41,13 @@ def test_course_tools_load_on_use():
     assert "nbformat" in _loaded_after("from ndclab.course import edition")
 
 
+def test_the_graders_kernel_side_import_needs_no_nbformat():
+    # every sandboxed kernel runs this setup cell (grading.run_submission) for export_answers;
+    # nbformat would pull jsonschema's format checkers (rfc3987-syntax: ~2.5 s a kernel)
+    assert "nbformat" not in _loaded_after("import ndclab.course.check\n"
+                                           "import ndclab.course.grading")
+
+
 def test_warm_runs_every_kernel_job():
     times = warm.warm_kernels(progress=False)
     assert list(times) == [name for name, _ in warm.KERNEL_JOBS]

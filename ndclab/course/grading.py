@@ -22,13 +22,17 @@ import tempfile
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import nbformat
+from typing import TYPE_CHECKING, Any
 
 from ndclab import validate
 from ndclab.course import _checks
 from ndclab.course.exercises import UNIT_LINE, Exercise, exercises, is_exercise
+
+if TYPE_CHECKING:
+    import nbformat
+# nbformat is imported where it is used: importing it pulls jsonschema's format checkers
+# (rfc3987-syntax builds a grammar: ~2.5 s), and the sandboxed kernel imports this module
+# for export_answers alone
 
 __all__ = ["GradeRow", "MARK", "answer_key", "check_values", "export_answers",
            "grade_notebook", "run_submission", "grade_submissions", "read_roster", "set_unit_line",
@@ -129,6 +133,8 @@ def answer_key(labs_dir: str | Path) -> dict[str, list[Exercise]]:
     labs_dir = _checks.path(labs_dir, "labs_dir")
     if not labs_dir.is_dir():
         raise FileNotFoundError(f"labs_dir={str(labs_dir)!r} is not a folder")
+    import nbformat
+
     key = {}
     for p in sorted(Path(labs_dir).glob("[0-9][0-9]_*.ipynb")):
         key[p.name[:2]] = exercises(nbformat.read(p, as_version=4))
@@ -157,6 +163,8 @@ def set_unit_line(nb: nbformat.NotebookNode, unit: int | None) -> nbformat.Noteb
         if cell.cell_type == "code" and UNIT_LINE.search(cell.source):
             cell.source = UNIT_LINE.sub(f"UNIT = {unit!r}", cell.source, count=1)
             return out
+    import nbformat
+
     out.cells.insert(0, nbformat.v4.new_code_cell(f"UNIT = {unit!r}"))
     return out
 
@@ -203,6 +211,8 @@ def export_answers(values: dict[str, Any]) -> str:
 
 
 def _capture_cell(ex: Exercise):
+    import nbformat
+
     names = ", ".join(f"{n!r}: globals().get({n!r})" for n in ex.answers)
     src = ("from ndclab.course.grading import export_answers as _ndl_export\n"
            f"print({MARK!r}, {ex.id!r}, _ndl_export({{{names}}}))")
@@ -306,6 +316,7 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
     _checks.unit(unit)
     for name, val in (("timeout_s", timeout_s), ("mem_mb", mem_mb), ("cpu_s", cpu_s)):
         validate.integer(val, name, 1)
+    import nbformat
     from jupyter_client import AsyncKernelManager
     from jupyter_client.kernelspec import KernelSpecManager
     from jupyter_core.utils import run_sync
@@ -416,6 +427,8 @@ def grade_notebook(path: Path, student: str, unit: int | None, key: dict[str, li
     if lab not in key:
         return [GradeRow(student, unit, lab, "-", "error", f"{path.name} is not a lab of the key")]
     exs = key[lab]
+    import nbformat
+
     try:
         nb = nbformat.read(path, as_version=4)
     except Exception as exc:  # noqa: BLE001 - any unreadable file is reported, not raised
