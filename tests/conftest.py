@@ -18,6 +18,7 @@ import matplotlib
 import nbval.kernel as nbval_kernel
 import numpy as np
 import pytest
+from kernel_start import start_kernel_with_retry
 
 matplotlib.use("Agg")
 # the bad-input tests' shared checks (tests/bad_input_table.py) keep pytest's assert messages
@@ -41,28 +42,9 @@ KERNEL_TESTS = (
 _NUMBA_CACHE_ENV = "NDCLAB_TESTS_SANDBOX_NUMBA_CACHE"
 
 
-#: Attempts at starting one nbval kernel. jupyter_client picks free TCP ports, then the kernel
-#: binds them; when the other worker's kernels start at the same moment one of them can take
-#: a port in between, and the kernel dies before it replies (seen once in ~10 ``make test``
-#: runs: a whole lab's cells errored). A kernel that never started ran no cell, so starting
-#: it again changes no check.
-KERNEL_START_ATTEMPTS = 3
-
-
-def _start_kernel_with_retry(start):
-    def start_new_kernel(*args, **kwargs):
-        for attempt in range(1, KERNEL_START_ATTEMPTS + 1):
-            try:
-                return start(*args, **kwargs)
-            except RuntimeError:
-                if attempt == KERNEL_START_ATTEMPTS:
-                    raise
-        raise AssertionError("unreachable")
-
-    return start_new_kernel
-
-
-nbval_kernel.start_new_kernel = _start_kernel_with_retry(nbval_kernel.start_new_kernel)
+# a kernel that dies before it replies (a port race with the other worker's kernels) is
+# started again (tests/kernel_start.py)
+nbval_kernel.start_new_kernel = start_kernel_with_retry(nbval_kernel.start_new_kernel)
 
 
 def _kernel_rank(item) -> int:

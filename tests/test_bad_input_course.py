@@ -413,8 +413,11 @@ v = dict(ratio=0.1, belt_hz=50.0, belt_zeta=0.1)
 add(calibration.belt_compliance, v, "ratio", POS + [(1.0, V), (1.5, V)])
 add(calibration.belt_compliance, v, "belt_hz", POS)
 add(calibration.belt_compliance, v, "belt_zeta", [(-0.1, V), (float("nan"), V), ("a", T)])
-add(calibration.belt_row, dict(target_db=14.0, rtol=0.1), "target_db", POS)
-add(calibration.belt_row, dict(target_db=14.0, rtol=0.1), "rtol", POS)
+v = dict(target_db=14.0, rtol=0.1, grid=((0.1,), (50.0,), (0.1,)))
+add(calibration.belt_row, v, "target_db", POS)
+add(calibration.belt_row, v, "rtol", POS)
+add(calibration.belt_row, v, "grid", [(None, T), ((0.1, 50.0), T), (((0.1,), (), (0.1,)), V),
+                                      (((0.1,), ("a",), (0.1,)), T)])
 add(calibration.study, dict(models=[]), "models", [("abc", T), (1, T), (["x"], T)])
 add(calibration.write_csv, dict(rows=CAL_ROWS, path=TMP / "cal.csv"), "rows",
     [("abc", T), (None, T), ([], V), ([1], T)])

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from ndclab.course import calibration
+from ndclab.course.calibration import BELT_GRID
 from ndclab.rig import Imperfections, OpenLoop, Rig
 from ndclab.rig.ecp205 import KE
 from ndclab.rig.trajectory import step
@@ -117,8 +118,15 @@ def test_a_stiff_belt_gives_the_rigs_own_loops():
 
 
 def test_every_belt_that_explains_14_db_breaks_the_10_hz_pd_loop():
-    row = calibration.belt_row()
+    # the full BELT_GRID (12 s) runs in `make notebooks` into data/calibration.csv; here its
+    # row is read back, and a small grid holding three of its 14 dB belts is run again
+    stored = [r for r in csv.DictReader((ROOT / "data" / "calibration.csv").open(
+        encoding="utf-8")) if r["model"] == "belt compliance"]
+    assert len(stored) == 1 and stored[0]["rig"] == "0" and " 0 give" not in \
+        stored[0]["parameters"]
+    modes = [BELT_GRID[1][i] for i in (4, 8, 21)]  # 5.2, 9.2 and 56 Hz
+    row = calibration.belt_row(grid=((0.1, 0.5), modes, BELT_GRID[2]))
     assert row["rig"] == "0" and row["manual"] == "1"
-    assert " 0 give" not in row["parameters"]  # some belts do give 14 dB
+    assert "grid of 18" in row["parameters"] and "; 3 give 14 dB" in row["parameters"]
     soft = calibration.belt_compliance(0.1, 5.24, 0.3)  # one of them
     assert abs(soft["gm_db"] - 14.0) < 1.4 and soft["pd10_stable"] == 0.0

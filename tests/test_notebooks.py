@@ -165,7 +165,7 @@ def test_no_lab_shrinks_the_course_fonts(notebook):
 
 
 def test_nbval_kernel_start_is_retried_after_a_port_race():
-    from conftest import KERNEL_START_ATTEMPTS, _start_kernel_with_retry
+    from kernel_start import KERNEL_START_ATTEMPTS, start_kernel_with_retry
 
     calls = []
 
@@ -177,9 +177,9 @@ def test_nbval_kernel_start_is_retried_after_a_port_race():
             return "km", "kc"
         return start
 
-    assert _start_kernel_with_retry(flaky(KERNEL_START_ATTEMPTS - 1))(cwd="labs") == ("km", "kc")
+    assert start_kernel_with_retry(flaky(KERNEL_START_ATTEMPTS - 1))(cwd="labs") == ("km", "kc")
     assert len(calls) == KERNEL_START_ATTEMPTS and calls[-1] == {"cwd": "labs"}
     calls.clear()
     with pytest.raises(RuntimeError, match="kernel_info"):
-        _start_kernel_with_retry(flaky(KERNEL_START_ATTEMPTS))()
+        start_kernel_with_retry(flaky(KERNEL_START_ATTEMPTS))()
     assert len(calls) == KERNEL_START_ATTEMPTS

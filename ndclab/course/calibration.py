@@ -410,7 +410,8 @@ BELT_GRID = ((0.05, 0.1, 0.2, 0.3, 0.5), tuple(np.geomspace(3.0, 300.0, 34)),
              (0.02, 0.1, 0.3))
 
 
-def belt_row(target_db: float = 14.0, rtol: float = 0.1) -> dict[str, str]:
+def belt_row(target_db: float = 14.0, rtol: float = 0.1,
+             grid: tuple = BELT_GRID) -> dict[str, str]:
     """Return the belt hypothesis, tested on §6.8i's 10 Hz PD loop.
 
     The belts of :data:`BELT_GRID` that give §6.5i's 14 dB (within `rtol`) are the
@@ -422,6 +423,9 @@ def belt_row(target_db: float = 14.0, rtol: float = 0.1) -> dict[str, str]:
         The measured gain margin (dB).
     rtol : float
         Relative tolerance on it.
+    grid : tuple of three sequences
+        Motor-side shares, belt modes (Hz) and damping ratios; every combination is tried
+        (:data:`BELT_GRID`: 510, about 12 s).
 
     Returns
     -------
@@ -431,14 +435,17 @@ def belt_row(target_db: float = 14.0, rtol: float = 0.1) -> dict[str, str]:
     """
     validate.real(target_db, "target_db", ">0")
     validate.real(rtol, "rtol", ">0")
+    if not isinstance(grid, tuple | list) or len(grid) != 3:
+        raise TypeError(f"grid={grid!r} must be three sequences (shares, modes, dampings)")
+    axes = [validate.array(g, f"grid[{i}]", ndim=1, min_size=1) for i, g in enumerate(grid)]
     hits = []
-    for ratio in BELT_GRID[0]:
-        for hz in BELT_GRID[1]:
-            for zeta in BELT_GRID[2]:
-                ev = belt_compliance(ratio, float(hz), zeta)
+    for ratio in axes[0]:
+        for hz in axes[1]:
+            for zeta in axes[2]:
+                ev = belt_compliance(float(ratio), float(hz), float(zeta))
                 if abs(ev["gm_db"] - target_db) <= rtol * target_db:
                     hits.append(ev)
-    n = int(np.prod([len(g) for g in BELT_GRID]))
+    n = int(np.prod([g.size for g in axes]))
     stable = float(any(ev["pd10_stable"] for ev in hits))
     return _row("belt compliance", "motor-side inertia on a compliant belt to disk 1 (the "
                 "manual names 'pulley tension and belt dynamics')",
