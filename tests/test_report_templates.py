@@ -120,3 +120,19 @@ def test_summary_page_uses_the_readme_counts(tmp_path):
     written = repro_report.write_report_pages(tmp_path, {"lab02": _rows()})
     assert [p.name for p in written] == ["reproduction.md", repro_report.CHART, "lab02.md"]
     assert written[1].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_summary_page_shows_why_printed_numbers_differ():
+    from ndclab.course.build import differences
+
+    tables = {"lab02": _rows()}
+    entry = {"table": "lab02", "section": "§6.2i", "quantity": "slip | row", "cause":
+             "source-inconsistent", "source_says": "12", "source_also_says": "1000*1.33/129",
+             "evidence": "the manual's formula on its numbers"}
+    page = repro_report.summary_markdown(tables, differences=[entry])
+    assert "## Why printed numbers differ" in page
+    assert "`12` = 12 against `1000*1.33/129` = 10.31" in page
+    assert "slip \\| row" in page  # a cell's text is escaped, as in the lab pages
+    assert "## Why" not in repro_report.summary_markdown(tables)
+    line = differences.counts_line([entry], tables, {"lab02"})
+    assert "1 contradict" in line and "0 are observations" in line

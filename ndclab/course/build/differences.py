@@ -28,7 +28,7 @@ from pathlib import Path
 from ndclab import validate
 
 __all__ = ["CAUSES", "COLUMNS", "CONTRADICTION_RTOL", "FILE", "check", "counts_line",
-           "evaluate", "load", "markdown"]
+           "evaluate", "load"]
 
 #: The table's file name, beside the labs' ``labNN.csv``.
 FILE = "differences.csv"
@@ -198,38 +198,3 @@ def counts_line(rows: list[dict[str, str]], tables: dict[str, list[dict[str, str
             "the numbers the first contradict reproduces at most "
             f"{best} of the {n} ({100 * best / n:.0f} %), and only if it reproduces all "
             f"{others} others.")
-
-
-def markdown(rows: list[dict[str, str]]) -> list[str]:
-    """Return the report section *Why printed numbers differ*, one table row per entry.
-
-    Parameters
-    ----------
-    rows : list of dict
-        The differences table.
-
-    Returns
-    -------
-    list of str
-        Markdown lines (a ``list-table`` of class ``repro-table``).
-    """
-    def cell(text: str) -> str:
-        return text.replace("|", "\\|").replace("*", "\\*").replace("_", "\\_")
-
-    lines = ["## Why printed numbers differ", "",
-             f"Every differing printed number, with its cause (`data/reproduction/{FILE}`, "
-             "checked by the tests): `source-inconsistent` shows two of the source's own "
-             "readings of one quantity that differ, `hardware` observations are discussed on "
-             "the Calibration page, `model` rows give the computation.", "",
-             "```{list-table}", ":header-rows: 1", ":class: repro-table",
-             ":widths: 10 22 16 52", "",
-             "* - lab", "  - where", "  - cause", "  - evidence"]
-    for r in rows:
-        evidence = cell(r["evidence"])
-        if r["cause"] == "source-inconsistent":
-            a, b = evaluate(r["source_says"]), evaluate(r["source_also_says"])
-            evidence += (f"\\\n`{r['source_says']}` = {a:.4g} against "
-                         f"`{r['source_also_says']}` = {b:.4g}")
-        lines += [f"* - {r['table']}", f"  - **{cell(r['quantity'])}**\\\n{cell(r['section'])}",
-                  f"  - {r['cause']}", f"  - {evidence}"]
-    return lines + ["```", ""]

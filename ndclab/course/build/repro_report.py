@@ -21,8 +21,9 @@ from ndclab.rig.style import styled
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["CHART", "LAB_PAGES", "SOURCES", "headline", "lab_report_markdown", "lab_title",
-           "load_tables", "main", "plot_status_per_lab", "readme_block", "status_per_lab",
+__all__ = ["CHART", "LAB_PAGES", "SOURCES", "differences_markdown", "headline",
+           "lab_report_markdown", "lab_title", "load_tables", "main", "plot_status_per_lab",
+           "readme_block", "status_per_lab",
            "summary_counts", "summary_markdown", "update_readme", "write_report_pages"]
 
 
@@ -278,6 +279,40 @@ def _why_lines(tables: dict[str, list[dict[str, str]]],
     return [diffs.counts_line(differences, tables, ecp)]
 
 
+def differences_markdown(rows: list[dict[str, str]]) -> list[str]:
+    """Return the report section *Why printed numbers differ*, one table row per entry.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The differences table (:func:`ndclab.course.build.differences.load`).
+
+    Returns
+    -------
+    list of str
+        Markdown lines (a ``list-table`` of class ``repro-table``); a ``source-inconsistent``
+        entry shows its two expressions with their values.
+    """
+    lines = ["## Why printed numbers differ", "",
+             f"Every differing printed number, with its cause (`data/reproduction/{diffs.FILE}`, "
+             "checked by the tests): `source-inconsistent` shows two of the source's own "
+             "readings of one quantity that differ, `hardware` observations are discussed on "
+             "the Calibration page, `model` rows give the computation.", "",
+             "```{list-table}", ":header-rows: 1", ":class: repro-table",
+             ":widths: 10 22 16 52", "",
+             "* - lab", "  - where", "  - cause", "  - evidence"]
+    for r in rows:
+        evidence = _cell_text(r["evidence"])
+        if r["cause"] == "source-inconsistent":
+            a, b = (diffs.evaluate(r[k]) for k in ("source_says", "source_also_says"))
+            evidence += (f"\\\n`{r['source_says']}` = {a:.4g} against "
+                         f"`{r['source_also_says']}` = {b:.4g}")
+        where = f"**{_cell_text(r['quantity'])}**\\\n{_cell_text(r['section'])}"
+        lines += [f"* - {r['table']}", *(f"  - {c}".replace("\n", "\n    ")
+                                         for c in (where, r["cause"], evidence))]
+    return lines + ["```", ""]
+
+
 def summary_markdown(tables: dict[str, list[dict[str, str]]], chart: str | None = CHART,
                      differences: list[dict[str, str]] | None = None) -> str:
     """Return the summary page: counts by source and kind, the chart, one line per lab.
@@ -321,7 +356,7 @@ def summary_markdown(tables: dict[str, list[dict[str, str]]], chart: str | None 
                      + " | ".join(str(c[s]) for s in STATUSES) + " |")
     lines += ["```", ""]
     if differences:
-        lines += diffs.markdown(differences)
+        lines += differences_markdown(differences)
     return "\n".join(lines)
 
 
