@@ -96,9 +96,10 @@ def _grade(tmp: Path) -> dict:
     (subs / "broken" / "02_fake.ipynb").write_text("{ this is not json")
     roster = {s: 7 for s in [*notebooks, "broken", "absent"]}
     key = grading.answer_key(labs)
-    # a cell's time limit 10 s: the slowest cell of these submissions (the import) takes ~2 s,
-    # and the looping one burns a core until the limit
-    rows = grading.grade_submissions(subs, roster, key, timeout_s=10, mem_mb=3072, cpu_s=120,
+    # a cell's time limit 4 s: the submissions' cells take < 1 s (the grader's own library
+    # import, ~2-3 s, has its own SETUP_CELL_TIMEOUT_S), and the looping one burns a core
+    # until the limit
+    rows = grading.grade_submissions(subs, roster, key, timeout_s=4, mem_mb=3072, cpu_s=120,
                                      hide=[labs])
     out = tmp / "grades.csv"
     grading.write_grades(rows, out)
@@ -135,7 +136,7 @@ def test_broken_absent_looping_and_hungry_submissions_get_rows(graded):
     # a looping cell stops its notebook with a reason; a memory-hungry cell fails alone
     loops = _graded(rows, "loops")
     assert {r.verdict for r in loops} == {"missing"} and len(loops) == 2
-    assert all("longer than 10 s" in r.feedback for r in loops)
+    assert all("longer than 4 s" in r.feedback for r in loops)
     assert _verdicts(rows, "hungry") == {"2.1": "pass", "2.2": "pass"}
 
 
@@ -195,7 +196,9 @@ def test_a_kernel_that_dies_before_its_first_cell_is_started_again(monkeypatch, 
 
     monkeypatch.setattr(nbclient.NotebookClient, "execute", execute)
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("UNIT = None\nx = 1")])
-    captured, problem = grading.run_submission(nb, None, [], timeout_s=30)
+    # a 1 s limit for the submission's cells: the grader's setup cell (the library import,
+    # 2-3 s) has its own SETUP_CELL_TIMEOUT_S and must not stop the notebook
+    captured, problem = grading.run_submission(nb, None, [], timeout_s=1)
     if failures < grading.KERNEL_START_ATTEMPTS:
         assert problem == "" and len(calls) == failures + 1 and captured == {}
     else:

@@ -42,6 +42,8 @@ MARK = "NDCLAB-ANSWERS"
 #: Attempts at starting the sandboxed kernel: one that died before its first cell ran nothing
 #: (another kernel starting at the same moment can take the TCP port it was given).
 KERNEL_START_ATTEMPTS = 3
+#: Time limit (s) of the grader's own setup cell (importing the library: ~2-3 s).
+SETUP_CELL_TIMEOUT_S = 120
 _LAB_FILE = re.compile(r"^(?P<lab>\d\d)_[\w-]+\.ipynb$")
 
 
@@ -295,8 +297,10 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
     exs : list of Exercise
         The lab's exercises (from the instructor notebook).
     timeout_s : int
-        Per-cell time limit (s); a cell that runs longer stops the notebook there (the
-        exercises after it are "missing").
+        Per-cell time limit (s) of the submission's cells; a cell that runs longer stops the
+        notebook there (the exercises after it are "missing"). The grader's own first cell
+        (the library import the answer checks need) has at least
+        :data:`SETUP_CELL_TIMEOUT_S`, so a tight limit for students does not fail it.
     mem_mb, cpu_s : int
         Memory (address space, MiB) and CPU-time (s) limits of the kernel.
     hide, readonly : iterable of pathlib.Path
@@ -353,7 +357,13 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
         env.update(HOME=str(work), MPLBACKEND="agg", PYDEVD_DISABLE_FILE_VALIDATION="1",
                    MPLCONFIGDIR=str(work / ".matplotlib"), NDCLAB_WORK=str(work),
                    NDCLAB_PROGRESS="0")
-        client = NotebookClient(nb, km=km, timeout=timeout_s, allow_errors=True, iopub_timeout=60,
+
+        def cell_timeout(cell) -> int:
+            setup_cell = cell.metadata.get("ndclab_capture") == "setup"
+            return max(timeout_s, SETUP_CELL_TIMEOUT_S) if setup_cell else timeout_s
+
+        client = NotebookClient(nb, km=km, timeout=timeout_s, timeout_func=cell_timeout,
+                                allow_errors=True, iopub_timeout=60,
                                 kernel_name="ndclab-sandbox",
                                 resources={"metadata": {"path": str(work)}})
         for attempt in range(1, KERNEL_START_ATTEMPTS + 1):
