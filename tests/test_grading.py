@@ -203,3 +203,17 @@ def test_a_kernel_that_dies_before_its_first_cell_is_started_again(monkeypatch, 
         assert problem == "" and len(calls) == failures + 1 and captured == {}
     else:
         assert "Kernel died" in problem and len(calls) == grading.KERNEL_START_ATTEMPTS
+
+
+def test_the_kernels_font_cache_is_seeded(tmp_path, monkeypatch):
+    host = tmp_path / "host"
+    host.mkdir()
+    (host / "fontlist-v9.9.json").write_text('{"ttflist": []}')
+    (host / "matplotlibrc").write_text("lines.linewidth: 9")  # settings are not copied
+    monkeypatch.setenv("MPLCONFIGDIR", str(host))
+    grading._seed_font_cache(tmp_path / "work" / ".matplotlib")
+    assert sorted(p.name for p in (tmp_path / "work" / ".matplotlib").iterdir()) == \
+        ["fontlist-v9.9.json"]
+    monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path / "empty"))
+    grading._seed_font_cache(tmp_path / "other")  # no cache: nothing, no error
+    assert not (tmp_path / "other").exists()

@@ -267,6 +267,20 @@ def check_values(ex: Exercise, values: dict[str, Any], unit: int | None) -> tupl
     return ("pass" if report.passed else "fail"), str(report).replace("\n", " | ")
 
 
+def _seed_font_cache(mplconfig: Path) -> None:
+    """Copy this process's matplotlib font list into the kernel's fresh config folder.
+
+    Each submission runs with its own ``MPLCONFIGDIR``; without the list, matplotlib scans
+    the fonts again in every kernel (~0.25 s). Only the cache file is copied (font paths,
+    no settings); a missing cache is not an error.
+    """
+    home = os.environ.get("MPLCONFIGDIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "matplotlib")
+    for cache in Path(home).glob("fontlist-v*.json"):
+        mplconfig.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(cache, mplconfig / cache.name)
+
+
 def _kernel_spec(root: Path, workdir: Path, mem_mb: int, cpu_s: int,
                  hide: Iterable[Path], readonly: Iterable[Path]) -> str:
     argv = [sys.executable, "-m", "ndclab.course.sandbox", "--workdir", str(workdir),
@@ -348,6 +362,7 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
         root = Path(tmp)
         work = Path(workdir) if workdir is not None else root / "work"
         work.mkdir(parents=True, exist_ok=True)
+        _seed_font_cache(work / ".matplotlib")
         if os.geteuid() == 0:
             os.chmod(root, 0o755)
         ksm = KernelSpecManager(kernel_dirs=[_kernel_spec(root, work, mem_mb, cpu_s, hide,
