@@ -18,12 +18,11 @@ KERNEL_START_ATTEMPTS = 3
 def start_kernel_with_retry(start: Callable) -> Callable:
     """Wrap nbval's ``start_new_kernel`` so that a failed start is tried again."""
     def start_new_kernel(*args, **kwargs):
-        for attempt in range(1, KERNEL_START_ATTEMPTS + 1):
+        for _ in range(KERNEL_START_ATTEMPTS - 1):
             try:
                 return start(*args, **kwargs)
             except RuntimeError:
-                if attempt == KERNEL_START_ATTEMPTS:
-                    raise
-        raise AssertionError("unreachable")
+                pass
+        return start(*args, **kwargs)  # the last attempt's error is the test's
 
     return start_new_kernel

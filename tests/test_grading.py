@@ -210,10 +210,12 @@ def test_the_kernels_font_cache_is_seeded(tmp_path, monkeypatch):
     host.mkdir()
     (host / "fontlist-v9.9.json").write_text('{"ttflist": []}')
     (host / "matplotlibrc").write_text("lines.linewidth: 9")  # settings are not copied
-    monkeypatch.setenv("MPLCONFIGDIR", str(host))
+    import matplotlib
+
+    monkeypatch.setattr(matplotlib, "get_cachedir", lambda: str(host))
     grading._seed_font_cache(tmp_path / "work" / ".matplotlib")
     assert sorted(p.name for p in (tmp_path / "work" / ".matplotlib").iterdir()) == \
         ["fontlist-v9.9.json"]
-    monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path / "empty"))
+    monkeypatch.setattr(matplotlib, "get_cachedir", lambda: str(tmp_path / "empty"))
     grading._seed_font_cache(tmp_path / "other")  # no cache: nothing, no error
     assert not (tmp_path / "other").exists()

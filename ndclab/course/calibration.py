@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -326,32 +327,26 @@ def _belt_plant(params: ecp205.PlantParams, ratio: float, belt_hz: float,
 
     The drive turns a motor-side inertia ``ratio J1`` that a belt (mode `belt_hz` on the two
     inertias, damping ratio `belt_zeta`) couples to the rest of disk 1, ``(1 - ratio) J1``,
-    so the rigid body and the §6.1i identification are unchanged. States: the angles, then
-    the rates, of motor side, disk 1 (encoder 1) and disk 2; `output` 1 or 2.
+    so the rigid body and the §6.1i identification are unchanged. `output` 1 (encoder 1) or
+    2 (encoder 2) counts the disks after the motor side.
     """
     import control
 
     jm, jd = ratio * params.J1, (1.0 - ratio) * params.J1
     mu = jm * jd / (jm + jd)
     kb = (2 * np.pi * belt_hz) ** 2 * mu
-    js, ks, cs = [jm, jd], [kb], [2 * belt_zeta * np.sqrt(kb * mu)]
-    ground = [0.0, params.c1]
-    if params.n_disks == 2:
-        js, ks, cs, ground = js + [params.J2], ks + [params.k1], cs + [0.0], ground + [params.c2]
-    n = len(js)
-    K, C = np.zeros((n, n)), np.diag(ground)
-    for i, (k, c) in enumerate(zip(ks, cs, strict=True)):
-        link = np.zeros((n, n))
-        link[i:i + 2, i:i + 2] = [[1.0, -1.0], [-1.0, 1.0]]
-        K, C = K + k * link, C + c * link
-    minv = np.diag(1.0 / np.array(js))
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ K, -minv @ C]])
-    B = np.zeros((2 * n, 1))
-    B[n, 0] = params.khw / jm
-    Cout = np.zeros((1, 2 * n))
-    Cout[0, output] = 1.0
+    # the chain motor side - belt - disk 1 (- k1 - disk 2): one more disk in the A.1i form
+    split = ecp205.PlantParams(config=params.n_disks + 1, J1=jm, J2=jd, J3=params.J2,
+                               c1=0.0, c2=params.c1, c3=params.c2, k1=kb, k2=params.k1,
+                               khw=params.khw)
+    A, B, _ = ecp205.plant_matrices(split)
+    cb = 2 * belt_zeta * np.sqrt(kb * mu)  # the belt's own damping, between the two sides
+    A[1, [1, 3]] += cb / jm * np.array([-1.0, 1.0])
+    A[3, [1, 3]] += cb / jd * np.array([1.0, -1.0])
+    Cout = np.zeros((1, A.shape[0]))
+    Cout[0, 2 * output] = 1.0
     lag = control.tf([1.0], [Imperfections().amp_lag_s, 1.0])
-    return control.ss2tf(control.ss(A, B, Cout, 0.0)) * lag
+    return control.ss2tf(control.ss(A, B.reshape(-1, 1), Cout, 0.0)) * lag
 
 
 def belt_compliance(ratio: float, belt_hz: float, belt_zeta: float) -> dict[str, float]:
@@ -438,14 +433,10 @@ def belt_row(target_db: float = 14.0, rtol: float = 0.1,
     if not isinstance(grid, tuple | list) or len(grid) != 3:
         raise TypeError(f"grid={grid!r} must be three sequences (shares, modes, dampings)")
     axes = [validate.array(g, f"grid[{i}]", ndim=1, min_size=1) for i, g in enumerate(grid)]
-    hits = []
-    for ratio in axes[0]:
-        for hz in axes[1]:
-            for zeta in axes[2]:
-                ev = belt_compliance(float(ratio), float(hz), float(zeta))
-                if abs(ev["gm_db"] - target_db) <= rtol * target_db:
-                    hits.append(ev)
-    n = int(np.prod([g.size for g in axes]))
+    belts = [belt_compliance(float(r), float(hz), float(z))
+             for r, hz, z in itertools.product(*axes)]
+    hits = [ev for ev in belts if abs(ev["gm_db"] - target_db) <= rtol * target_db]
+    n = len(belts)
     stable = float(any(ev["pd10_stable"] for ev in hits))
     return _row("belt compliance", "motor-side inertia on a compliant belt to disk 1 (the "
                 "manual names 'pulley tension and belt dynamics')",

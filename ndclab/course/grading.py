@@ -274,9 +274,9 @@ def _seed_font_cache(mplconfig: Path) -> None:
     the fonts again in every kernel (~0.25 s). Only the cache file is copied (font paths,
     no settings); a missing cache is not an error.
     """
-    home = os.environ.get("MPLCONFIGDIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "matplotlib")
-    for cache in Path(home).glob("fontlist-v*.json"):
+    import matplotlib
+
+    for cache in Path(matplotlib.get_cachedir()).glob("fontlist-v*.json"):
         mplconfig.mkdir(parents=True, exist_ok=True)
         shutil.copy2(cache, mplconfig / cache.name)
 
@@ -381,27 +381,24 @@ def run_submission(nb: nbformat.NotebookNode, unit: int | None, exs: list[Exerci
                                 allow_errors=True, iopub_timeout=60,
                                 kernel_name="ndclab-sandbox",
                                 resources={"metadata": {"path": str(work)}})
-        for attempt in range(1, KERNEL_START_ATTEMPTS + 1):
-            started = False
+        for _ in range(KERNEL_START_ATTEMPTS):
+            retry = False
             try:
                 client.execute(env=env)
+                problem = ""
             except DeadKernelError:
-                started, problem = True, "the kernel died (memory or CPU limit reached?)"
+                problem = "the kernel died (memory or CPU limit reached?)"
             except CellTimeoutError:
-                started = True
                 problem = f"a cell ran longer than {timeout_s} s; execution stopped there"
             except Exception as exc:  # noqa: BLE001 - never let one submission stop the run
                 problem = f"execution stopped: {type(exc).__name__}: {exc}"[:300]
-                # a kernel that died before its first cell (a TCP port taken by another
-                # kernel starting at the same moment) ran nothing: start it again
-                started = any(c.get("execution_count") for c in nb.cells
-                              if c.cell_type == "code")
-            else:
-                started, problem = True, ""
+                # a kernel that died before it replied (a TCP port taken by another kernel
+                # starting at the same moment) ran no cell: start it again
+                retry = client.code_cells_executed == 0
             finally:
                 if km.has_kernel:
                     run_sync(km.shutdown_kernel)(now=True)
-            if started or attempt == KERNEL_START_ATTEMPTS:
+            if not retry:
                 break
     captured: dict[str, dict] = {}
     for cell in nb.cells:
